@@ -1,0 +1,55 @@
+"""Checks of single parameter values, shared by the public constructors."""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+from multiscale.errors import ParameterError
+
+__all__ = ["finite_number", "positive_length", "nonnegative_length", "integer_at_least"]
+
+
+def finite_number(name: str, value: object, error: type[ParameterError] = ParameterError) -> float:
+    """Return ``value`` as a float, or raise if it is not a finite real number."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise error(f"{name} must be a real number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise error(f"{name} must be finite, got {value!r}")
+    return value
+
+
+def positive_length(
+    name: str, value: object, error: type[ParameterError] = ParameterError
+) -> float:
+    """Return ``value`` (mm) as a float, or raise unless it is finite and > 0."""
+    value = finite_number(name, value, error)
+    if value <= 0.0:
+        raise error(f"{name} must be a positive length in mm, got {value!r}")
+    return value
+
+
+def nonnegative_length(
+    name: str, value: object, error: type[ParameterError] = ParameterError
+) -> float:
+    """Return ``value`` (mm) as a float, or raise unless it is finite and >= 0."""
+    value = finite_number(name, value, error)
+    if value < 0.0:
+        raise error(f"{name} must be a length >= 0 mm, got {value!r}")
+    return value
+
+
+def integer_at_least(
+    name: str, value: object, minimum: int, error: type[ParameterError] = ParameterError
+) -> int:
+    """Return ``value`` as an int, or raise unless it is an integer >= ``minimum``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)
+        else:
+            raise error(f"{name} must be an integer >= {minimum}, got {value!r}")
+    value = int(value)
+    if value < minimum:
+        raise error(f"{name} must be an integer >= {minimum}, got {value}")
+    return value

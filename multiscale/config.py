@@ -1,0 +1,51 @@
+"""Reading configuration files (TOML) with errors that name the file and the fix."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+from multiscale.errors import ConfigError, GeometryError
+from multiscale.geometry import Ring
+
+__all__ = ["read_toml", "ring_from_config"]
+
+
+def read_toml(path: str | Path) -> dict:
+    """The contents of a TOML file as a dict.
+
+    Raises
+    ------
+    ConfigError
+        if the file is missing, unreadable or not valid TOML.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"config file {str(path)!r} does not exist; give the path of a "
+                          "TOML file") from None
+    except IsADirectoryError:
+        raise ConfigError(f"config file {str(path)!r} is a directory; give a TOML file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"config file {str(path)!r} cannot be read: {exc}") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"config file {str(path)!r} is not valid TOML: {exc}") from None
+
+
+def ring_from_config(path: str | Path | None) -> Ring:
+    """The ring of a TOML file whose top-level keys are :class:`Ring` parameters.
+
+    A ``[ring]`` table is read instead when the file has one. ``None`` gives the
+    default ring.
+    """
+    if path is None:
+        return Ring()
+    data = read_toml(path)
+    values = data["ring"] if isinstance(data.get("ring"), dict) else data
+    try:
+        return Ring.from_mapping(values)
+    except GeometryError as exc:
+        raise GeometryError(f"config file {str(path)!r}: {exc}") from None

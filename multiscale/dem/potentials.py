@@ -1,0 +1,81 @@
+r"""Purely repulsive contact potentials: the pointwise formulas (DESIGN.md section 3).
+
+Disk-disk (paper eq. 1) and disk-wall (paper eq. 2), with a general exponent
+:math:`\alpha` (2: linear spring, 5/2: Hertz):
+
+.. math::
+
+    U_{pp} = \frac{\epsilon_{pp}}{\alpha}\Big(1 - \frac{r}{\sigma}\Big)^\alpha
+    \Theta\Big(1 - \frac{r}{\sigma}\Big), \qquad
+    U_{pb} = \frac{\epsilon_{pb}}{\alpha}\Big(1 - \frac{d}{R}\Big)^\alpha
+    \Theta\Big(1 - \frac{d}{R}\Big),
+
+with :math:`\sigma = R_j + R_k` and :math:`d` the distance from the disk's centre
+to the wall's face (distance to the centre-line segment minus half the wall
+thickness). For :math:`\alpha = 2` these are the paper's
+:math:`\frac{\epsilon}{2}(1 - r/\sigma)^2`.
+
+Pashine et al., Extreme Mech. Lett. 63, 102055 (2023), eqs. 1-2.
+
+The functions here act on one contact (scalars) and are compiled with numba so
+that the loops of :mod:`multiscale.dem.contacts` can inline them.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+__all__ = [
+    "closest_point_on_segment",
+    "repulsive_energy",
+    "repulsive_force",
+    "repulsive_stiffness",
+]
+
+
+@njit(cache=True)
+def repulsive_energy(overlap: float, eps: float, alpha: float) -> float:
+    r"""Energy of one contact.
+
+    :math:`U = \frac{\epsilon}{\alpha}\,\xi^\alpha` for the overlap
+    :math:`\xi = 1 - r/\sigma > 0`, else 0.
+    """
+    if overlap <= 0.0:
+        return 0.0
+    return eps / alpha * overlap**alpha
+
+
+@njit(cache=True)
+def repulsive_force(overlap: float, eps: float, length: float, alpha: float) -> float:
+    r"""Magnitude of the repulsion of one contact.
+
+    :math:`-\partial U/\partial r = \frac{\epsilon}{\sigma}\,\xi^{\alpha-1}`;
+    ``length`` is the potential's range :math:`\sigma` (disk-disk) or :math:`R` (disk-wall).
+    """
+    if overlap <= 0.0:
+        return 0.0
+    return eps / length * overlap ** (alpha - 1.0)
+
+
+@njit(cache=True)
+def repulsive_stiffness(overlap: float, eps: float, length: float, alpha: float) -> float:
+    r""":math:`\partial^2 U/\partial r^2 = \frac{\epsilon(\alpha-1)}{\sigma^2}\,\xi^{\alpha-2}`."""
+    if overlap <= 0.0:
+        return 0.0
+    return eps * (alpha - 1.0) / (length * length) * overlap ** (alpha - 2.0)
+
+
+@njit(cache=True)
+def closest_point_on_segment(px, py, ax, ay, bx, by):
+    """Closest point of segment a-b to point p.
+
+    Returns ``(s, cx, cy)`` with ``c = a + s (b - a)`` and ``0 <= s <= 1``.
+    """
+    ex, ey = bx - ax, by - ay
+    length2 = ex * ex + ey * ey
+    s = ((px - ax) * ex + (py - ay) * ey) / length2 if length2 > 0.0 else 0.0
+    if s < 0.0:
+        s = 0.0
+    elif s > 1.0:
+        s = 1.0
+    return s, ax + s * ex, ay + s * ey
