@@ -4,9 +4,9 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
-from scipy.spatial import ConvexHull
+from scipy.spatial import ConvexHull, QhullError
 
 from multiscale import Cell, ConvexPolygon, GeometryError
 
@@ -89,7 +89,10 @@ def convex_polygons(draw):
                                    unique=True)))
     radii = np.array(draw(st.lists(st.floats(5.0, 10.0), min_size=n, max_size=n)))
     points = np.stack([radii * np.cos(angles), radii * np.sin(angles)], axis=1)
-    hull = ConvexHull(points)
+    try:
+        hull = ConvexHull(points)
+    except QhullError:  # degenerate draw (nearly coincident angles)
+        assume(False)
     return points[hull.vertices]
 
 
