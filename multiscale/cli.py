@@ -8,8 +8,9 @@ exits with status 2; ``--debug`` shows the traceback instead.
 from __future__ import annotations
 
 import argparse
-import json
+import importlib
 import logging
+import pkgutil
 import sys
 
 from multiscale import __version__
@@ -27,47 +28,6 @@ def _common() -> argparse.ArgumentParser:
     return parent
 
 
-def _geometry_table(summary: dict) -> str:
-    p = summary["parameters"]
-    rows = [
-        ("cells", f"{p['n_cells']}"),
-        ("inner / outer radius", f"{p['inner_radius']:g} / {p['outer_radius']:g} mm"),
-        ("outer segments per cell", f"{p['outer_segments']}"),
-        ("wall thickness / height", f"{p['wall_thickness']:g} / {p['height']:g} mm"),
-        ("hinge thickness / length", f"{p['hinge_thickness']:g} / {p['hinge_length']:g} mm"),
-        ("nodes / bonds / joints", f"{summary['n_nodes']} / {summary['n_bonds']} / "
-                                   f"{summary['n_joints']}"),
-        ("zero modes (rigidity matrix)", f"{summary['zero_modes']} "
-                                         f"({summary['nontrivial_zero_modes']} non-trivial)"),
-        ("Maxwell count 2N - Nb", f"{summary['maxwell_zero_modes']}"),
-        ("states of self-stress", f"{summary['states_of_self_stress']}"),
-        ("cell area (centre-lines)", f"{summary['cell_area_mm2']:.1f} mm2"),
-        ("cell free area", f"{summary['cell_free_area_mm2']:.1f} mm2"),
-        ("largest disk in a cell", f"{summary['largest_disk_mm']:.3f} mm"),
-        ("cavity area", f"{summary['cavity_area_mm2']:.1f} mm2"),
-    ]
-    rows += [(f"phi of one {d} mm disk", f"{phi:.3f}")
-             for d, phi in summary["single_disk_packing_fractions"].items()]
-    width = max(len(k) for k, _ in rows)
-    return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
-
-
-def _cmd_geometry(args) -> int:
-    from multiscale.config import ring_from_config
-
-    summary = ring_from_config(args.config).summary()
-    if args.json:
-        print(json.dumps(summary, indent=2))
-    else:
-        print(_geometry_table(summary))
-    return 0
-
-
-def _cmd_run(args) -> int:
-    # Until the ring study lands, the main job prints the geometry summary.
-    return _cmd_geometry(args)
-
-
 def build_parser() -> argparse.ArgumentParser:
     common = _common()
     parser = argparse.ArgumentParser(
@@ -78,23 +38,19 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"multiscale {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-
-    p = sub.add_parser("geometry", parents=[common], help="counts and cell measures of the ring",
-                       description="Nodes, bonds, zero modes (from the rigidity matrix), the "
-                                   "cell's free area, the largest disk and single-disk packing "
-                                   "fractions.")
-    p.add_argument("--config", metavar="FILE.toml",
-                   help="TOML file setting ring parameters (n_cells, inner_radius, ...)")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.set_defaults(func=_cmd_geometry)
-
-    p = sub.add_parser("run", parents=[common], help="the main job (for now: the geometry)",
-                       description="Run the default study. Until the ring model lands this "
-                                   "prints the geometry summary.")
-    p.add_argument("--config", metavar="FILE.toml", help="TOML file setting ring parameters")
-    p.add_argument("--json", action="store_true", help="print JSON")
-    p.set_defaults(func=_cmd_run)
+    for module in _command_modules():
+        module.register(sub, common)
     return parser
+
+
+def _command_modules():
+    """The modules of :mod:`multiscale.commands`, each with ``register(subparsers, common)``."""
+    import multiscale.commands as package
+
+    names = [m.name for m in pkgutil.iter_modules(package.__path__) if not m.name.startswith("_")]
+    order = {name: i for i, name in enumerate(package.ORDER)}
+    names.sort(key=lambda n: (order.get(n, len(order)), n))
+    return [importlib.import_module(f"multiscale.commands.{name}") for name in names]
 
 
 def main(argv: list[str] | None = None) -> int:
