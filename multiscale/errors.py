@@ -14,6 +14,7 @@ __all__ = [
     "GeometryError",
     "MultiscaleError",
     "ParameterError",
+    "RingCollapseError",
 ]
 
 
@@ -35,3 +36,10 @@ class ConfigError(MultiscaleError):
 
 class ConvergenceError(MultiscaleError, RuntimeError):
     """An iterative solver did not reach its tolerance."""
+
+
+class RingCollapseError(MultiscaleError, RuntimeError):
+    """The ring reached a state that cannot exist: walls through walls or disks.
+
+    The message names the load step, the cell (or walls, or disk) and the load.
+    """

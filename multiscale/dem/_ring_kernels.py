@@ -1,0 +1,396 @@
+r"""Compiled kernels of the ring model: energy and forces, the FIRE loop, sanity checks.
+
+All degrees of freedom live in one array ``x`` of shape (n_nodes + n_disks, 2):
+the wall nodes first, then the disk centres. The energy is
+
+.. math::
+
+    \Pi = \sum_b \tfrac12 k_b (L_b - L_b^0)^2
+        + \sum_j \tfrac12 k_\theta (\theta_j - \theta_j^0)^2
+        + \sum_{c} \tfrac{\epsilon_c}{\alpha} \xi_c^\alpha
+        + P h A_{out} + T\,\mathrm{perimeter}(\mathrm{hull}) - \sum_i F_i\cdot x_i
+
+(bonds, corner hinges, disk-disk and disk-wall contacts with per-pair energy
+scales, hydrostatic pressure, cord, dead shear forces). The corner angle is
+:math:`\theta = \operatorname{atan2}(a \times b, a\cdot b)` of the two bonds
+:math:`a = x_p - x_i`, :math:`b = x_q - x_i`, well defined for any angle;
+:math:`\theta - \theta^0` is wrapped to :math:`(-\pi, \pi]`.
+
+The kernels are private: :mod:`multiscale.dem.ring` binds the fixed arrays.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from multiscale.dem.fire import fire_update
+from multiscale.dem.potentials import closest_point_on_segment, repulsive_energy, repulsive_force
+
+# indices of the energy parts
+BOND, HINGE, CONTACT, PRESSURE, CORD, SHEAR = range(6)
+N_PARTS = 6
+
+
+@njit(cache=True)
+def convex_hull(points):
+    """Indices of the convex hull of ``points`` (m, 2), counter-clockwise (monotone chain)."""
+    m = points.shape[0]
+    key = points[:, 0] + 1e-12 * points[:, 1]
+    order = np.argsort(key)
+    hull = np.empty(2 * m, dtype=np.int64)
+    k = 0
+    for t in range(m):
+        i = order[t]
+        while k >= 2:
+            a, b = hull[k - 2], hull[k - 1]
+            cross = ((points[b, 0] - points[a, 0]) * (points[i, 1] - points[a, 1])
+                     - (points[b, 1] - points[a, 1]) * (points[i, 0] - points[a, 0]))
+            if cross > 0.0:
+                break
+            k -= 1
+        hull[k] = i
+        k += 1
+    lower = k + 1
+    for t in range(m - 2, -1, -1):
+        i = order[t]
+        while k >= lower:
+            a, b = hull[k - 2], hull[k - 1]
+            cross = ((points[b, 0] - points[a, 0]) * (points[i, 1] - points[a, 1])
+                     - (points[b, 1] - points[a, 1]) * (points[i, 0] - points[a, 0]))
+            if cross > 0.0:
+                break
+            k -= 1
+        hull[k] = i
+        k += 1
+    return hull[: k - 1].copy()
+
+
+@njit(cache=True, inline="always")
+def _contact(xi, eps, length, alpha):
+    """``(energy, force)`` of one contact; alpha = 2 without a power (the hot path)."""
+    if alpha == 2.0:
+        return 0.5 * eps * xi * xi, eps / length * xi
+    return repulsive_energy(xi, eps, alpha), repulsive_force(xi, eps, length, alpha)
+
+
+@njit(cache=True)
+def ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
+                       radii, half_t, pp, eps_pp, pw, eps_pw, alpha,
+                       outer, p_h, tension, load_nodes, load_forces, load_ref, free,
+                       f, parts):
+    """Energy of the ring at ``x``; forces into ``f`` (overwritten), parts into ``parts``.
+
+    Parameters
+    ----------
+    x : (n_nodes + n_disks, 2)
+    bonds : (B, 2) int, rest, k_bond : (B,)
+    joints : (J, 3) int rows ``(node, previous, next)``; theta0 : (J,); k_theta : float
+    radii : (n_disks,); half_t : half wall thickness
+    pp : (P, 2) disk pairs, eps_pp : (P,); pw : (Q, 2) (disk, bond), eps_pw : (Q,)
+    outer : (M,) node indices of the outer wall, counter-clockwise
+    p_h : pressure times height (N/mm); tension : cord tension (N)
+    load_nodes : (K,) int, load_forces : (K, 2), load_ref : (K, 2) dead forces
+    free : (n_nodes + n_disks,) float, 1 for a free row, 0 for a fixed one
+    """
+    f[:, :] = 0.0
+    parts[:] = 0.0
+    # bonds
+    for b in range(bonds.shape[0]):
+        i, j = bonds[b, 0], bonds[b, 1]
+        dx = x[j, 0] - x[i, 0]
+        dy = x[j, 1] - x[i, 1]
+        length = np.sqrt(dx * dx + dy * dy)
+        stretch = length - rest[b]
+        parts[BOND] += 0.5 * k_bond[b] * stretch * stretch
+        if length > 0.0:
+            g = k_bond[b] * stretch / length
+            f[i, 0] += g * dx
+            f[i, 1] += g * dy
+            f[j, 0] -= g * dx
+            f[j, 1] -= g * dy
+    # corner hinges
+    if k_theta > 0.0:
+        for c in range(joints.shape[0]):
+            i, p, q = joints[c, 0], joints[c, 1], joints[c, 2]
+            ax = x[p, 0] - x[i, 0]
+            ay = x[p, 1] - x[i, 1]
+            bx = x[q, 0] - x[i, 0]
+            by = x[q, 1] - x[i, 1]
+            cr = ax * by - ay * bx
+            dt = ax * bx + ay * by
+            theta = np.arctan2(cr, dt)
+            d = theta - theta0[c]
+            while d > np.pi:
+                d -= 2.0 * np.pi
+            while d <= -np.pi:
+                d += 2.0 * np.pi
+            parts[HINGE] += 0.5 * k_theta * d * d
+            n2 = cr * cr + dt * dt
+            if n2 <= 0.0:
+                continue
+            m = -k_theta * d / n2  # force = -k d dtheta/dx
+            gax = dt * by - cr * bx
+            gay = -dt * bx - cr * by
+            gbx = -dt * ay - cr * ax
+            gby = dt * ax - cr * ay
+            f[p, 0] += m * gax
+            f[p, 1] += m * gay
+            f[q, 0] += m * gbx
+            f[q, 1] += m * gby
+            f[i, 0] -= m * (gax + gbx)
+            f[i, 1] -= m * (gay + gby)
+    # disk-disk contacts
+    for c in range(pp.shape[0]):
+        j, k = n_nodes + pp[c, 0], n_nodes + pp[c, 1]
+        dx = x[j, 0] - x[k, 0]
+        dy = x[j, 1] - x[k, 1]
+        sigma = radii[pp[c, 0]] + radii[pp[c, 1]]
+        r2 = dx * dx + dy * dy
+        if r2 >= sigma * sigma:
+            continue
+        r = np.sqrt(r2)
+        xi = 1.0 - r / sigma
+        e, g = _contact(xi, eps_pp[c], sigma, alpha)
+        parts[CONTACT] += e
+        if r > 0.0:
+            g /= r
+            f[j, 0] += g * dx
+            f[j, 1] += g * dy
+            f[k, 0] -= g * dx
+            f[k, 1] -= g * dy
+    # disk-wall contacts
+    for c in range(pw.shape[0]):
+        d_ = pw[c, 0]
+        j = n_nodes + d_
+        a, b = bonds[pw[c, 1], 0], bonds[pw[c, 1], 1]
+        s, cx, cy = closest_point_on_segment(x[j, 0], x[j, 1], x[a, 0], x[a, 1], x[b, 0], x[b, 1])
+        dx = x[j, 0] - cx
+        dy = x[j, 1] - cy
+        dist = np.sqrt(dx * dx + dy * dy)
+        gap = dist - half_t
+        if gap >= radii[d_]:
+            continue
+        xi = 1.0 - gap / radii[d_]
+        e, g = _contact(xi, eps_pw[c], radii[d_], alpha)
+        parts[CONTACT] += e
+        if dist > 0.0:
+            g /= dist
+            fx, fy = g * dx, g * dy
+            f[j, 0] += fx
+            f[j, 1] += fy
+            f[a, 0] -= (1.0 - s) * fx
+            f[a, 1] -= (1.0 - s) * fy
+            f[b, 0] -= s * fx
+            f[b, 1] -= s * fy
+    # hydrostatic pressure: P h A_out
+    m_out = outer.shape[0]
+    if p_h != 0.0:
+        area = 0.0
+        for t in range(m_out):
+            i, j = outer[t], outer[(t + 1) % m_out]
+            area += x[i, 0] * x[j, 1] - x[j, 0] * x[i, 1]
+        parts[PRESSURE] = 0.5 * p_h * area
+        for t in range(m_out):
+            i, nxt, prv = outer[t], outer[(t + 1) % m_out], outer[t - 1]
+            f[i, 0] -= 0.5 * p_h * (x[nxt, 1] - x[prv, 1])
+            f[i, 1] -= 0.5 * p_h * (x[prv, 0] - x[nxt, 0])
+    # cord: T * perimeter of the convex hull of the outer nodes
+    if tension != 0.0:
+        pts = np.empty((m_out, 2))
+        for t in range(m_out):
+            pts[t, 0] = x[outer[t], 0]
+            pts[t, 1] = x[outer[t], 1]
+        hull = convex_hull(pts)
+        h = hull.shape[0]
+        for t in range(h):
+            i, j = outer[hull[t]], outer[hull[(t + 1) % h]]
+            dx = x[j, 0] - x[i, 0]
+            dy = x[j, 1] - x[i, 1]
+            length = np.sqrt(dx * dx + dy * dy)
+            parts[CORD] += tension * length
+            if length > 0.0:
+                g = tension / length
+                f[i, 0] += g * dx
+                f[i, 1] += g * dy
+                f[j, 0] -= g * dx
+                f[j, 1] -= g * dy
+    # dead forces
+    for t in range(load_nodes.shape[0]):
+        i = load_nodes[t]
+        f[i, 0] += load_forces[t, 0]
+        f[i, 1] += load_forces[t, 1]
+        parts[SHEAR] -= (load_forces[t, 0] * (x[i, 0] - load_ref[t, 0])
+                         + load_forces[t, 1] * (x[i, 1] - load_ref[t, 1]))
+    for i in range(f.shape[0]):
+        f[i, 0] *= free[i]
+        f[i, 1] *= free[i]
+    total = 0.0
+    for t in range(N_PARTS):
+        total += parts[t]
+    return total
+
+
+@njit(cache=True)
+def _max_row_norm(f):
+    best = 0.0
+    for i in range(f.shape[0]):
+        s = f[i, 0] * f[i, 0] + f[i, 1] * f[i, 1]
+        if s > best:
+            best = s
+    return np.sqrt(best)
+
+
+@njit(cache=True)
+def ring_fire(x, v, scalars, counters, fire_params, tol, max_steps,
+              n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
+              radii, half_t, pp, eps_pp, pw, eps_pw, alpha,
+              outer, p_h, tension, load_nodes, load_forces, load_ref, free, f, parts):
+    """FIRE 2.0 on all degrees of freedom, in place, for up to ``max_steps`` steps.
+
+    ``v``, ``scalars = [dt, alpha]`` and ``counters`` carry the FIRE state between
+    calls, so a driver can run in chunks. Returns ``(energy, steps, status, max_force)``
+    with status 0 converged, 1 step limit, 2 stuck.
+    """
+    energy = ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
+                                radii, half_t, pp, eps_pp, pw, eps_pw, alpha, outer, p_h,
+                                tension, load_nodes, load_forces, load_ref, free, f, parts)
+    status = 1
+    done = 0
+    while True:
+        fmax = _max_row_norm(f)
+        if fmax < tol:
+            status = 0
+            break
+        if done >= max_steps:
+            break
+        if not fire_update(x, v, f, scalars, counters, fire_params):
+            status = 2
+            break
+        done += 1
+        energy = ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
+                                    radii, half_t, pp, eps_pp, pw, eps_pw, alpha, outer, p_h,
+                                    tension, load_nodes, load_forces, load_ref, free, f, parts)
+    return energy, done, status, _max_row_norm(f)
+
+
+# ----------------------------------------------------------------- sanity checks
+@njit(cache=True)
+def _segment_distance(p0x, p0y, p1x, p1y, q0x, q0y, q1x, q1y):
+    """Distance between segments p0-p1 and q0-q1 (0 if they cross)."""
+    def orient(ax, ay, bx, by, cx, cy):
+        return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+
+    o1 = orient(p0x, p0y, p1x, p1y, q0x, q0y)
+    o2 = orient(p0x, p0y, p1x, p1y, q1x, q1y)
+    o3 = orient(q0x, q0y, q1x, q1y, p0x, p0y)
+    o4 = orient(q0x, q0y, q1x, q1y, p1x, p1y)
+    if ((o1 > 0) != (o2 > 0)) and ((o3 > 0) != (o4 > 0)) and o1 != 0 and o2 != 0 \
+            and o3 != 0 and o4 != 0:
+        return 0.0
+    best = 1e300
+    for px, py, ax, ay, bx, by in ((p0x, p0y, q0x, q0y, q1x, q1y),
+                                   (p1x, p1y, q0x, q0y, q1x, q1y),
+                                   (q0x, q0y, p0x, p0y, p1x, p1y),
+                                   (q1x, q1y, p0x, p0y, p1x, p1y)):
+        s, cx, cy = closest_point_on_segment(px, py, ax, ay, bx, by)
+        d = np.sqrt((px - cx) ** 2 + (py - cy) ** 2)
+        if d < best:
+            best = d
+    return best
+
+
+@njit(cache=True)
+def closest_walls(x, bonds, min_distance):
+    """The first pair of bonds without a common node closer than ``min_distance``.
+
+    Sweep and prune on the bonds' x-extents (cost ~ linear in the number of
+    bonds). Returns ``(b1, b2, distance)`` or ``(-1, -1, inf)``.
+    """
+    nb = bonds.shape[0]
+    lo = np.empty(nb)
+    hi = np.empty(nb)
+    for b in range(nb):
+        xa, xb = x[bonds[b, 0], 0], x[bonds[b, 1], 0]
+        lo[b] = min(xa, xb) - min_distance
+        hi[b] = max(xa, xb) + min_distance
+    order = np.argsort(lo)
+    for t in range(nb):
+        b1 = order[t]
+        for u in range(t + 1, nb):
+            b2 = order[u]
+            if lo[b2] > hi[b1]:
+                break
+            i1, j1 = bonds[b1, 0], bonds[b1, 1]
+            i2, j2 = bonds[b2, 0], bonds[b2, 1]
+            if i1 == i2 or i1 == j2 or j1 == i2 or j1 == j2:
+                continue
+            ylo1 = min(x[i1, 1], x[j1, 1])
+            yhi1 = max(x[i1, 1], x[j1, 1])
+            ylo2 = min(x[i2, 1], x[j2, 1])
+            yhi2 = max(x[i2, 1], x[j2, 1])
+            if ylo2 > yhi1 + min_distance or ylo1 > yhi2 + min_distance:
+                continue
+            d = _segment_distance(x[i1, 0], x[i1, 1], x[j1, 0], x[j1, 1],
+                                  x[i2, 0], x[i2, 1], x[j2, 0], x[j2, 1])
+            if d < min_distance:
+                return b1, b2, d
+    return -1, -1, np.inf
+
+
+@njit(cache=True)
+def escaped_disks(x, n_nodes, cell_loops, disk_cells, radii, half_t, max_overlap):
+    """The first disk whose centre left its cell or that overlaps a wall too deeply.
+
+    ``cell_loops`` (n_cells, V) node loops (counter-clockwise). A disk fails if its
+    centre is not inside its cell's centre-line polygon (winding number) or its
+    overlap with a wall face exceeds ``max_overlap`` times its radius. Returns
+    ``(disk, overlap_over_radius)`` or ``(-1, 0)``.
+    """
+    nv = cell_loops.shape[1]
+    for d in range(radii.shape[0]):
+        k = disk_cells[d]
+        px, py = x[n_nodes + d, 0], x[n_nodes + d, 1]
+        winding = 0
+        worst = -1e300
+        for e in range(nv):
+            a, b = cell_loops[k, e], cell_loops[k, (e + 1) % nv]
+            ax, ay, bx, by = x[a, 0], x[a, 1], x[b, 0], x[b, 1]
+            cross = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+            if ay <= py:
+                if by > py and cross > 0.0:
+                    winding += 1
+            elif by <= py and cross < 0.0:
+                winding -= 1
+            s, cx, cy = closest_point_on_segment(px, py, ax, ay, bx, by)
+            gap = np.sqrt((px - cx) ** 2 + (py - cy) ** 2) - half_t
+            overlap = (radii[d] - gap) / radii[d]
+            if overlap > worst:
+                worst = overlap
+        if winding == 0 or worst > max_overlap:
+            return d, worst
+    return -1, 0.0
+
+
+@njit(cache=True)
+def bad_cells(x, cell_loops):
+    """The first cell whose polygon is not simple or has area <= 0; -1 if none."""
+    n, nv = cell_loops.shape
+    for k in range(n):
+        area = 0.0
+        for e in range(nv):
+            a, b = cell_loops[k, e], cell_loops[k, (e + 1) % nv]
+            area += x[a, 0] * x[b, 1] - x[b, 0] * x[a, 1]
+        if area <= 0.0:
+            return k
+        for e1 in range(nv):
+            for e2 in range(e1 + 2, nv):
+                if e1 == 0 and e2 == nv - 1:
+                    continue
+                a1, b1 = cell_loops[k, e1], cell_loops[k, (e1 + 1) % nv]
+                a2, b2 = cell_loops[k, e2], cell_loops[k, (e2 + 1) % nv]
+                d = _segment_distance(x[a1, 0], x[a1, 1], x[b1, 0], x[b1, 1],
+                                      x[a2, 0], x[a2, 1], x[b2, 0], x[b2, 1])
+                if d == 0.0:
+                    return k
+    return -1
