@@ -6,9 +6,9 @@ import tomllib
 from pathlib import Path
 
 from multiscale.errors import ConfigError, GeometryError
-from multiscale.geometry import Ring
+from multiscale.geometry import Cell, Ring
 
-__all__ = ["read_toml", "ring_from_config"]
+__all__ = ["cell_from_config", "read_toml", "ring_from_config"]
 
 
 def read_toml(path: str | Path) -> dict:
@@ -49,3 +49,26 @@ def ring_from_config(path: str | Path | None) -> Ring:
         return Ring.from_mapping(values)
     except GeometryError as exc:
         raise GeometryError(f"config file {str(path)!r}: {exc}") from None
+
+
+def cell_from_config(spec: str | Path | None) -> Cell:
+    """The cell named on the command line: ``ring`` (or None), or a TOML file.
+
+    A file with ``vertices = [[x, y], ...]`` (mm) and optionally
+    ``wall_thickness`` (mm, default 0) is a user's convex cell; a file without
+    ``vertices`` sets ring parameters, and the cell is the ring's cell 0.
+    """
+    if spec is None or str(spec) == "ring":
+        return Ring().cell
+    data = read_toml(spec)
+    if "vertices" not in data:
+        return ring_from_config(spec).cell
+    unknown = sorted(set(data) - {"vertices", "wall_thickness"})
+    if unknown:
+        raise ConfigError(f"cell file {str(spec)!r}: unknown key(s) {', '.join(unknown)}; a "
+                          "cell file has vertices = [[x, y], ...] and optionally wall_thickness")
+    try:
+        return Cell.from_vertices(data["vertices"], data.get("wall_thickness", 0.0),
+                                  name=f"cell file {str(spec)!r}")
+    except GeometryError as exc:
+        raise GeometryError(str(exc)) from None

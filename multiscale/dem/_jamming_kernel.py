@@ -1,0 +1,414 @@
+"""Compiled parts of the jamming protocol: one whole trial runs in numba.
+
+Reduced units: ``eps_pp = eps_pb = 1``, lengths in the cell's units (mm); the
+pressure is reported in ``eps / sigma^2`` with ``sigma`` the mean disk diameter.
+Radii are ``scale * ratios``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from multiscale.dem.contacts import accumulate
+from multiscale.dem.fire import fire_update, max_force
+from multiscale.dem.newton import newton_polish
+from multiscale.dem.potentials import closest_point_on_segment, repulsive_force
+
+# status codes of a trial
+JAMMED = 0
+NO_CONVERGENCE = 1
+PRESSURE_JUMP = 2
+MAX_GROWTH = 3
+STATUS_NAMES = ("jammed", "no_convergence", "pressure_jump", "max_growth_steps")
+
+# indices into the float parameter array
+P_TARGET, P_TOL, GROWTH, MIN_STEP, FTOL, FIRE_DT, DT_MAX_F, DT_MIN_F, N_DELAY, F_INC, F_DEC, \
+    ALPHA_START, F_ALPHA, MAX_UPHILL, INIT_DELAY, ALPHA, NEWTON_FTOL, USE_NEWTON = range(18)
+# indices into the int parameter array
+MAX_RELAX, MAX_GROWTH_STEPS, MAX_TOTAL = range(3)
+
+
+@njit(cache=True)
+def virial_pressure(pos, radii, nodes, segments, half_thickness, pp, pw, alpha, area):
+    """P = (Sigma_xx + Sigma_yy) / 2 of the virial, eps_pp = eps_pb = 1 (eps / length^2)."""
+    total = 0.0
+    for c in range(pp.shape[0]):
+        j, k = pp[c, 0], pp[c, 1]
+        dx = pos[j, 0] - pos[k, 0]
+        dy = pos[j, 1] - pos[k, 1]
+        sigma = radii[j] + radii[k]
+        r = np.sqrt(dx * dx + dy * dy)
+        if r < sigma:
+            total += repulsive_force(1.0 - r / sigma, 1.0, sigma, alpha) * r
+    for c in range(pw.shape[0]):
+        j, w = pw[c, 0], pw[c, 1]
+        a, b = segments[w, 0], segments[w, 1]
+        s, cx, cy = closest_point_on_segment(pos[j, 0], pos[j, 1], nodes[a, 0], nodes[a, 1],
+                                             nodes[b, 0], nodes[b, 1])
+        gap = np.sqrt((pos[j, 0] - cx) ** 2 + (pos[j, 1] - cy) ** 2) - half_thickness
+        if gap < radii[j]:
+            total += repulsive_force(1.0 - gap / radii[j], 1.0, radii[j], alpha) * gap
+    return 0.5 * total / area
+
+
+@njit(cache=True)
+def contact_scale(pos, ratios, nodes, segments, half_thickness, pp, pw):
+    """The radius scale at which the first contact forms (positions fixed)."""
+    best = np.inf
+    for c in range(pp.shape[0]):
+        j, k = pp[c, 0], pp[c, 1]
+        r = np.sqrt((pos[j, 0] - pos[k, 0]) ** 2 + (pos[j, 1] - pos[k, 1]) ** 2)
+        best = min(best, r / (ratios[j] + ratios[k]))
+    for c in range(pw.shape[0]):
+        j, w = pw[c, 0], pw[c, 1]
+        a, b = segments[w, 0], segments[w, 1]
+        s, cx, cy = closest_point_on_segment(pos[j, 0], pos[j, 1], nodes[a, 0], nodes[a, 1],
+                                             nodes[b, 0], nodes[b, 1])
+        gap = np.sqrt((pos[j, 0] - cx) ** 2 + (pos[j, 1] - cy) ** 2) - half_thickness
+        best = min(best, gap / ratios[j])
+    return best
+
+
+@njit(cache=True)
+def fire_relax(pos, radii, nodes, segments, half_thickness, pp, pw, fp, max_steps, forces):
+    """FIRE 2.0 relaxation in place (eps = 1); returns (converged, n_steps)."""
+    alpha = fp[ALPHA]
+    r_min = radii.min()
+    k = max(1.0 / (2.0 * r_min) ** 2, 1.0 / r_min**2) * (alpha - 1.0)
+    dt = fp[FIRE_DT] / np.sqrt(k)
+    kp = np.array([fp[DT_MAX_F] * dt, fp[DT_MIN_F] * dt, fp[N_DELAY], fp[F_INC], fp[F_DEC],
+                   fp[ALPHA_START], fp[F_ALPHA], fp[MAX_UPHILL], fp[INIT_DELAY]])
+    # the force tolerance is in eps / sigma: scale it by the mean diameter
+    ftol = fp[FTOL] / (2.0 * radii.mean())
+    v = np.zeros_like(pos)
+    f_node = np.zeros_like(nodes)
+    scalars = np.array([dt, fp[ALPHA_START]])
+    counters = np.zeros(3, dtype=np.int64)
+    forces[:] = 0.0
+    accumulate(pos, radii, nodes, segments, half_thickness, pp, pw, 1.0, 1.0, alpha, forces,
+               f_node)
+    while True:
+        if max_force(forces) < ftol:
+            return True, counters[2]
+        if counters[2] >= max_steps:
+            return False, counters[2]
+        if not fire_update(pos, v, forces, scalars, counters, kp):
+            return False, counters[2]
+        forces[:] = 0.0
+        accumulate(pos, radii, nodes, segments, half_thickness, pp, pw, 1.0, 1.0, alpha,
+                   forces, f_node)
+
+
+
+@njit(cache=True)
+def _cholesky_solve(g, rhs, m, chol, y):
+    """Solve ``g[:m, :m] y = rhs[:m]`` by Cholesky; False if g is not safely positive."""
+    scale = 0.0
+    for i in range(m):
+        scale = max(scale, g[i, i])
+    for i in range(m):
+        for j in range(i + 1):
+            acc = g[i, j]
+            for k in range(j):
+                acc -= chol[i, k] * chol[j, k]
+            if i == j:
+                if acc <= 1e-10 * scale:
+                    return False
+                chol[i, i] = np.sqrt(acc)
+            else:
+                chol[i, j] = acc / chol[j, j]
+    for i in range(m):
+        acc = rhs[i]
+        for k in range(i):
+            acc -= chol[i, k] * y[k]
+        y[i] = acc / chol[i, i]
+    for i in range(m - 1, -1, -1):
+        acc = y[i]
+        for k in range(i + 1, m):
+            acc -= chol[k, i] * y[k]
+        y[i] = acc / chol[i, i]
+    return True
+
+
+@njit(cache=True)
+def separate(pos, radii, nodes, segments, half_thickness, pp, pw, max_iter):
+    """Remove all overlaps with the smallest displacement, if the packing is unjammed.
+
+    Solves ``min |dx|^2`` subject to ``n_c . (dx_j - dx_k) >= delta_c`` for every
+    contact c (an active-set method on the contacts linearised at the current
+    positions; the distance is convex in the displacement, so a satisfied
+    linear constraint leaves the contact open). This is where an overdamped
+    relaxation from a slightly overlapping, unjammed state ends: the
+    zero-energy state nearest to it. Returns False (``pos`` unchanged) when the
+    overlaps cannot all be removed -- the packing is jammed (more contacts than
+    degrees of freedom, or dependent contacts), or the active set does not
+    settle in ``max_iter`` linearisations.
+    """
+    n = pos.shape[0]
+    n_pp, n_pw = pp.shape[0], pw.shape[0]
+    n_c = n_pp + n_pw
+    ws = _workspace(n, n_c)
+    return _separate(pos, radii, nodes, segments, half_thickness, pp, pw, max_iter, ws[0],
+                     ws[1], ws[2], ws[3], ws[4], ws[5], ws[6], ws[7], ws[8], ws[9], ws[10])
+
+
+@njit(cache=True)
+def _workspace(n, n_c):
+    return (np.zeros((n_c, 2)), np.zeros(n_c), np.empty(n_c, dtype=np.int64),
+            np.empty(n_c, dtype=np.int64), np.zeros(n_c, dtype=np.bool_),
+            np.empty(n_c, dtype=np.int64), np.zeros((2 * n, 2 * n)), np.zeros((2 * n, 2 * n)),
+            np.zeros(2 * n), np.zeros(2 * n), np.empty((n, 2)))
+
+
+@njit(cache=True)
+def _separate(pos, radii, nodes, segments, half_thickness, pp, pw, max_iter, normal, gap,
+              first, second, active, idx, g, chol, rhs, y, x):
+    n = pos.shape[0]
+    n_pp, n_pw = pp.shape[0], pw.shape[0]
+    n_c = n_pp + n_pw
+    for c in range(n_pp):
+        first[c] = pp[c, 0]
+        second[c] = pp[c, 1]
+    for c in range(n_pw):
+        first[n_pp + c] = pw[c, 0]
+        second[n_pp + c] = -1
+    active[:] = False
+    x[:] = pos
+    for _ in range(max_iter):
+        any_overlap = False
+        for c in range(n_pp):
+            j, k = first[c], second[c]
+            dx = x[j, 0] - x[k, 0]
+            dy = x[j, 1] - x[k, 1]
+            r = np.sqrt(dx * dx + dy * dy)
+            if r == 0.0:
+                return False
+            normal[c, 0] = dx / r
+            normal[c, 1] = dy / r
+            gap[c] = r - (radii[j] + radii[k])
+        for c in range(n_pw):
+            j, w = pw[c, 0], pw[c, 1]
+            a, b = segments[w, 0], segments[w, 1]
+            s, cx, cy = closest_point_on_segment(x[j, 0], x[j, 1], nodes[a, 0], nodes[a, 1],
+                                                 nodes[b, 0], nodes[b, 1])
+            dx = x[j, 0] - cx
+            dy = x[j, 1] - cy
+            dist = np.sqrt(dx * dx + dy * dy)
+            if dist == 0.0:
+                return False
+            normal[n_pp + c, 0] = dx / dist
+            normal[n_pp + c, 1] = dy / dist
+            gap[n_pp + c] = dist - half_thickness - radii[j]
+        for c in range(n_c):
+            if gap[c] < 0.0:
+                active[c] = True
+                any_overlap = True
+        if not any_overlap:
+            pos[:] = x
+            return True
+        settled = False
+        m = 0
+        for _ in range(n_c + 1):
+            m = 0
+            for c in range(n_c):
+                if active[c]:
+                    idx[m] = c
+                    m += 1
+            if m > 2 * n:
+                return False  # more contacts than degrees of freedom: jammed
+            # Gram matrix of the constraint rows: rows share a disk or not
+            for p in range(m):
+                cp = idx[p]
+                for q in range(p + 1):
+                    cq = idx[q]
+                    dot = normal[cp, 0] * normal[cq, 0] + normal[cp, 1] * normal[cq, 1]
+                    val = 0.0
+                    jp, kp, jq, kq = first[cp], second[cp], first[cq], second[cq]
+                    if jp == jq:
+                        val += dot
+                    if jp == kq:
+                        val -= dot
+                    if kp >= 0 and kp == jq:
+                        val -= dot
+                    if kp >= 0 and kp == kq:
+                        val += dot
+                    g[p, q] = val
+                    g[q, p] = val
+                rhs[p] = -gap[cp]
+            if not _cholesky_solve(g, rhs, m, chol, y):
+                return False  # dependent contacts: a rigid cluster
+            worst = -1
+            for p in range(m):
+                if y[p] < 0.0 and (worst < 0 or y[p] < y[worst]):
+                    worst = p
+            if worst < 0:
+                settled = True
+                break
+            active[idx[worst]] = False  # this contact would pull: let it open
+        if not settled:
+            return False
+        # a hair beyond contact, so that round-off cannot leave an overlap
+        for p in range(m):
+            c = idx[p]
+            amount = y[p] * (1.0 + 1e-9)
+            j, k = first[c], second[c]
+            x[j, 0] += amount * normal[c, 0]
+            x[j, 1] += amount * normal[c, 1]
+            if k >= 0:
+                x[k, 0] -= amount * normal[c, 0]
+                x[k, 1] -= amount * normal[c, 1]
+    return False
+
+
+@njit(cache=True)
+def relax(pos, radii, nodes, segments, half_thickness, pp, pw, fp, max_steps, forces, work):
+    """FIRE, then (if enabled) Newton's method on the settled contact network.
+
+    ``work`` (4,) int accumulates FIRE steps, Newton iterations, Newton successes and
+    separations (unjammed relaxations solved exactly).
+    Returns True when the largest force is below the tolerance.
+    """
+    if fp[USE_NEWTON] > 0.0:
+        if separate(pos, radii, nodes, segments, half_thickness, pp, pw, 20):
+            work[3] += 1
+            forces[:] = 0.0
+            return True
+        # FIRE to a loose tolerance, then Newton to the tight one
+        ftol_loose = fp[NEWTON_FTOL] / (2.0 * radii.mean())
+        saved = fp[FTOL]
+        fp[FTOL] = fp[NEWTON_FTOL]
+        ok, n = fire_relax(pos, radii, nodes, segments, half_thickness, pp, pw, fp, max_steps,
+                           forces)
+        fp[FTOL] = saved
+        work[0] += n
+        if not ok:
+            return False
+        ftol = fp[FTOL] / (2.0 * radii.mean())
+        if max_force(forces) < ftol:
+            return True
+        trial = pos.copy()
+        ok, iters = newton_polish(trial, radii, nodes, segments, half_thickness, pp, pw,
+                                  fp[ALPHA], ftol, ftol_loose, forces)
+        work[1] += iters
+        if ok:
+            pos[:] = trial
+            work[2] += 1
+            return True
+        # Newton could not finish (network changed or an unstable direction): FIRE it
+        ok, n = fire_relax(pos, radii, nodes, segments, half_thickness, pp, pw, fp,
+                           max_steps, forces)
+        work[0] += n
+        return ok
+    ok, n = fire_relax(pos, radii, nodes, segments, half_thickness, pp, pw, fp, max_steps,
+                       forces)
+    work[0] += n
+    return ok
+
+
+@njit(cache=True)
+def jam_trial(pos, ratios, nodes, segments, half_thickness, pp, pw, area, fp, ip, scale0,
+              work):
+    """Run the growth-and-bisection protocol from ``pos`` at radius scale ``scale0``.
+
+    ``pos`` is overwritten with the final configuration. Returns
+    ``(status, scale, pressure, growth_steps)``; ``work`` (4,) int accumulates
+    the work of :func:`relax`.
+    """
+    n = pos.shape[0]
+    sum_r2 = 0.0
+    for i in range(n):
+        sum_r2 += ratios[i] ** 2
+    sigma_unit = 2.0 * ratios.mean()  # mean diameter per unit scale
+    p_target = fp[P_TARGET]
+    state = pos.copy()
+    state_scale = scale0
+    step = fp[GROWTH]
+    trial = np.empty_like(pos)
+    forces = np.zeros_like(pos)
+    radii = np.empty(n)
+    state_touches = False  # whether the accepted state has any overlap
+    growth = 0
+    fast = fp[USE_NEWTON] > 0.0
+    n_points = 0
+    phi1 = p1 = phi2 = p2 = 0.0
+    while True:
+        if growth >= ip[MAX_GROWTH_STEPS] or work[0] >= ip[MAX_TOTAL]:
+            pos[:] = state
+            return MAX_GROWTH, state_scale, 0.0, growth
+        if not state_touches:
+            # nothing overlaps: the plain protocol's next growth steps are no-ops until
+            # the first contact; jump over them on the same grid of phi
+            s_contact = contact_scale(state, ratios, nodes, segments, half_thickness, pp, pw)
+            ratio = s_contact / state_scale
+            if ratio > 1.0:
+                k = np.floor(2.0 * np.log(ratio) / np.log1p(step))
+                if k >= 1.0:
+                    candidate = state_scale * (1.0 + step) ** (0.5 * k)
+                    if candidate < s_contact:
+                        state_scale = candidate
+                        growth += 1  # the skipped no-op steps are not work
+        # the plain protocol tries the current step; the fast path, once two
+        # relaxed states with P > 0 are known, tries the secant's prediction of
+        # P = P_t inside the same bracket (near jamming P is nearly linear in phi)
+        trial_step = step
+        if fast and n_points == 2 and p2 != p1:
+            slope = (p2 - p1) / (phi2 - phi1)
+            if slope > 0.0:
+                phi_pred = phi2 + (p_target - p2) / slope
+                s_pred = phi_pred / (state_scale * state_scale) - 1.0
+                if 0.0 < s_pred < step:
+                    trial_step = s_pred
+        trial_scale = state_scale * np.sqrt(1.0 + trial_step)
+        for i in range(n):
+            radii[i] = trial_scale * ratios[i]
+        trial[:] = state
+        growth += 1
+        ok = relax(trial, radii, nodes, segments, half_thickness, pp, pw, fp, ip[MAX_RELAX],
+                   forces, work)
+        if not ok:
+            pos[:] = trial
+            return NO_CONVERGENCE, trial_scale, 0.0, growth
+        sigma = sigma_unit * trial_scale
+        pressure = virial_pressure(trial, radii, nodes, segments, half_thickness, pp, pw,
+                                   fp[ALPHA], area) * sigma * sigma
+        if abs(pressure - p_target) < fp[P_TOL] * p_target:
+            pos[:] = trial
+            return JAMMED, trial_scale, pressure, growth
+        if pressure > 0.0:
+            # phi is proportional to scale^2: the secant works in scale^2
+            phi1, p1 = phi2, p2
+            phi2, p2 = trial_scale * trial_scale, pressure
+            n_points = min(n_points + 1, 2)
+        elif trial_step < step:
+            n_points = 0  # the prediction fell below jamming: back to bisection
+        if pressure < p_target:
+            state[:] = trial
+            state_scale = trial_scale
+            state_touches = pressure > 0.0 or _any_overlap(trial, radii, nodes, segments,
+                                                            half_thickness, pp, pw)
+            if trial_step < step:
+                step -= trial_step  # stay inside the bracket below the last rejection
+        elif trial_step < step:
+            step = trial_step  # the prediction overshot: it bounds the bracket
+        else:
+            step *= 0.5
+            if step < fp[MIN_STEP]:
+                pos[:] = state
+                return PRESSURE_JUMP, state_scale, pressure, growth
+
+
+@njit(cache=True)
+def _any_overlap(pos, radii, nodes, segments, half_thickness, pp, pw):
+    for c in range(pp.shape[0]):
+        j, k = pp[c, 0], pp[c, 1]
+        if (pos[j, 0] - pos[k, 0]) ** 2 + (pos[j, 1] - pos[k, 1]) ** 2 < (radii[j] + radii[k]) ** 2:
+            return True
+    for c in range(pw.shape[0]):
+        j, w = pw[c, 0], pw[c, 1]
+        a, b = segments[w, 0], segments[w, 1]
+        s, cx, cy = closest_point_on_segment(pos[j, 0], pos[j, 1], nodes[a, 0], nodes[a, 1],
+                                             nodes[b, 0], nodes[b, 1])
+        if np.sqrt((pos[j, 0] - cx) ** 2 + (pos[j, 1] - cy) ** 2) - half_thickness < radii[j]:
+            return True
+    return False

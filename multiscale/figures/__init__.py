@@ -1,0 +1,1 @@
+"""Figures (matplotlib, Agg backend): galleries of packings, curves of studies."""

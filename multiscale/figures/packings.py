@@ -1,0 +1,68 @@
+"""A gallery of packings with their contact lines and phi, like the paper's Fig. 2."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.patches import Circle, Polygon  # noqa: E402
+
+from multiscale.dem.packing import Packing  # noqa: E402
+from multiscale.geometry import Cell  # noqa: E402
+
+__all__ = ["draw_packing", "gallery"]
+
+
+def draw_packing(ax, packing: Packing, highlight: bool = False) -> None:
+    """Draw one packing: walls (with thickness), disks, contact lines, phi and count."""
+    cell = Cell.from_vertices(packing.cell_vertices_mm, packing.wall_thickness_mm)
+    outline = cell.centerline.vertices
+    width = max(packing.wall_thickness_mm, 0.3)
+    ax.add_patch(Polygon(outline, closed=True, fill=False, lw=width * 2.0, ec="0.25",
+                         joinstyle="round"))
+    if highlight:
+        ax.add_patch(Polygon(outline, closed=True, fc="#fff3b0", ec="none", zorder=-1))
+    rattlers = set(packing.rattlers.tolist())
+    for i, (x, r) in enumerate(zip(packing.positions_mm, packing.radii_mm, strict=True)):
+        ax.add_patch(Circle(x, r, fc="0.85" if i in rattlers else "#7fb3d5", ec="0.2", lw=0.6))
+    for j, k in packing.pp_contacts:
+        xj, xk = packing.positions_mm[j], packing.positions_mm[k]
+        ax.plot(*np.array([xj, xk]).T, color="#c0392b", lw=1.0)
+    vertices = cell.centerline.vertices
+    for j, edge in packing.pw_contacts:
+        a, b = vertices[edge], vertices[(edge + 1) % len(vertices)]
+        x = packing.positions_mm[j]
+        t = np.clip(np.dot(x - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+        ax.plot(*np.array([x, a + t * (b - a)]).T, color="#c0392b", lw=1.0)
+    ax.set_aspect("equal")
+    pad = 0.05 * np.ptp(outline, axis=0).max()
+    ax.set_xlim(outline[:, 0].min() - pad, outline[:, 0].max() + pad)
+    ax.set_ylim(outline[:, 1].min() - pad, outline[:, 1].max() + pad)
+    ax.set_axis_off()
+    d = 2.0 * packing.radii_mm.mean()
+    ax.set_title(f"phi = {packing.phi:.4f}\nn = {packing.count}, d = {d:.2f} mm", fontsize=8)
+
+
+def gallery(packings: list[Packing], path: str | Path, title: str = "",
+            max_panels: int = 48) -> Path:
+    """Draw the packings (densest first, the densest highlighted) into a PNG."""
+    shown = packings[:max_panels]
+    cols = min(6, max(1, len(shown)))
+    rows = max(1, math.ceil(len(shown) / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(2.3 * cols, 3.0 * rows), squeeze=False)
+    for ax in axes.ravel():
+        ax.set_axis_off()
+    for i, (ax, p) in enumerate(zip(axes.ravel(), shown, strict=False)):
+        draw_packing(ax, p, highlight=(i == 0))
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
