@@ -41,8 +41,15 @@ from multiscale.export.check import check_mesh
 from multiscale.export.disks import DiskFill
 from multiscale.export.files import MeshPart, write_3mf, write_stl
 from multiscale.export.hinges import HingeLayout
-from multiscale.export.layout import (Bed, Fit, arc_outline, fit_on_bed, pack_plates,
-                                      split_into_arcs, walls_outline)
+from multiscale.export.layout import (
+    Bed,
+    Fit,
+    arc_outline,
+    fit_on_bed,
+    pack_plates,
+    split_into_arcs,
+    walls_outline,
+)
 from multiscale.geometry import Ring
 
 logger = logging.getLogger(__name__)
