@@ -7,8 +7,7 @@ import numpy as np
 import pytest
 
 from multiscale.errors import GeometryError
-from multiscale.export import HingeLayout
-from multiscale.export import _occ
+from multiscale.export import HingeLayout, _occ
 from multiscale.geometry import Ring
 
 

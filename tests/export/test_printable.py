@@ -6,8 +6,7 @@ import gmsh
 import numpy as np
 import pytest
 
-from multiscale.export import HingeLayout, assert_printable, read_stl
-from multiscale.export import _occ
+from multiscale.export import HingeLayout, _occ, assert_printable, read_stl
 from multiscale.export.printable import JointSpec
 
 from .conftest import CLEARANCE, file_of, section_points
