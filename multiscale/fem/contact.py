@@ -1,0 +1,204 @@
+r"""Penalty contact, node to rigid plate and node to segment (DESIGN.md section 5).
+
+Every contact is a list of *slave* nodes with a gap :math:`g_i` (> 0 open,
+< 0 penetrating) that is affine in the unknowns for a given pairing,
+:math:`g \approx g_0 + G\,\Delta u`. The penalty energy and its derivatives:
+
+.. math:: \Pi_c = \tfrac12 \sum_i k_i \langle -g_i \rangle^2, \qquad
+   r_c = -G^T (k \langle -g \rangle), \qquad K_c = G^T \mathrm{diag}(k\,[g \le 0])\, G.
+
+The nodal spring :math:`k_i = \beta E\, h\, \ell_i / s_i` is the penalty
+:math:`\varepsilon = \beta E / s_i` (MPa/mm: pressure per penetration, scaled
+with E and the local element size :math:`s_i`) times the node's tributary area
+:math:`\ell_i h` (:math:`\ell_i` half the length of its two boundary edges, h the
+part's height). The contact pressure at node i is :math:`p_i = \varepsilon\langle-g_i\rangle`.
+Penetrations are :math:`p s/(\beta E)`, a fraction 1/beta of the strain times the
+element size, so the contact converges to the exact (impenetrable) one as the mesh
+is refined; ``beta = 200`` by default (doubling it changes forces and widths by
+far less than 1 %; see ``tests/fem/test_hertz.py``).
+
+Node to segment (Wriggers, *Computational Contact Mechanics*, 2006, section 4.2):
+each slave node is paired with the nearest master edge in the current
+configuration; the normal and the projection are held fixed during one Newton
+update (small sliding).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+__all__ = ["DEFAULT_PENALTY", "ContactState", "NodeToPlate", "NodeToSegment", "tributary"]
+
+#: beta, the dimensionless penalty factor.
+DEFAULT_PENALTY = 200.0
+
+
+def tributary(points: np.ndarray, edges: np.ndarray, nodes: np.ndarray):
+    """Tributary length and local size of ``nodes`` along boundary ``edges``.
+
+    Returns ``(length, size)``, each shape (len(nodes),): half the summed length
+    of the node's edges, and the mean length of its edges (mm).
+    """
+    lengths = np.linalg.norm(points[edges[:, 1]] - points[edges[:, 0]], axis=1)
+    total = np.zeros(len(points))
+    count = np.zeros(len(points))
+    for column in (0, 1):
+        np.add.at(total, edges[:, column], lengths)
+        np.add.at(count, edges[:, column], 1.0)
+    return 0.5 * total[nodes], total[nodes] / np.maximum(count[nodes], 1.0)
+
+
+@dataclass(frozen=True, eq=False)
+class ContactState:
+    """One contact's gaps and their linearisation in the current configuration.
+
+    Attributes
+    ----------
+    nodes : (n,) slave node indices
+    gap : (n,) mm
+    jacobian : sparse (n, n_dofs), ``G`` with ``dg = G du``
+    stiffness : (n,) nodal springs k_i, N/mm
+    area : (n,) tributary areas, mm^2
+    """
+
+    nodes: np.ndarray
+    gap: np.ndarray
+    jacobian: sp.csr_matrix
+    stiffness: np.ndarray
+    area: np.ndarray
+
+    @property
+    def penetration(self) -> np.ndarray:
+        return np.maximum(-self.gap, 0.0)
+
+    @property
+    def forces(self) -> np.ndarray:
+        """Normal contact force at each slave node, N (>= 0)."""
+        return self.stiffness * self.penetration
+
+    @property
+    def pressure(self) -> np.ndarray:
+        """Contact pressure at each slave node, MPa."""
+        return self.forces / self.area
+
+    @property
+    def total_force(self) -> float:
+        return float(self.forces.sum())
+
+    def residual(self) -> np.ndarray:
+        """r_c = -G^T (k <-g>), shape (n_dofs,)."""
+        return -(self.jacobian.T @ self.forces)
+
+    def tangent(self) -> sp.csr_matrix:
+        """K_c = G^T diag(k [g <= 0]) G."""
+        active = self.stiffness * (self.gap <= 0.0)
+        return (self.jacobian.T @ sp.diags(active) @ self.jacobian).tocsr()
+
+
+def _rows(n_rows, columns, values, n_dofs):
+    """CSR matrix with ``columns``/``values`` of shape (n_rows, k)."""
+    rows = np.repeat(np.arange(n_rows), columns.shape[1])
+    return sp.csr_matrix((values.ravel(), (rows, columns.ravel())), shape=(n_rows, n_dofs))
+
+
+class NodeToPlate:
+    r"""Slave nodes against a rigid plate that translates along its normal.
+
+    The plate's face passes through ``point`` (reference) with unit ``normal``
+    pointing from the plate towards the body; its translation ``w`` along the
+    normal is the unknown ``plate_dof``. Gap: :math:`g = n\cdot(x - p) - w`.
+
+    Parameters
+    ----------
+    points : (n_nodes, 2) reference coordinates, mm
+    nodal_dofs : (2, n_nodes) dof indices of the nodes
+    edges : (n_edges, 2) the slave boundary
+    youngs_modulus_mpa, thickness_mm : float
+    point, normal : (2,)
+    plate_dof : int
+    n_dofs : int
+    penalty : float
+        beta of the module docstring.
+    """
+
+    def __init__(self, points, nodal_dofs, edges, youngs_modulus_mpa, thickness_mm, point,
+                 normal, plate_dof, n_dofs, penalty=DEFAULT_PENALTY):
+        self.nodes = np.unique(edges)
+        length, size = tributary(points, edges, self.nodes)
+        self.area = length * thickness_mm
+        self.stiffness = penalty * youngs_modulus_mpa / size * self.area
+        self.reference = points[self.nodes]
+        self.normal = np.asarray(normal, float) / np.linalg.norm(normal)
+        self.point = np.asarray(point, float)
+        self.plate_dof = int(plate_dof)
+        self.dofs = nodal_dofs[:, self.nodes].T
+        self.n_dofs = int(n_dofs)
+        n = len(self.nodes)
+        columns = np.column_stack([self.dofs, np.full(n, self.plate_dof)])
+        values = np.column_stack([np.tile(self.normal, (n, 1)), -np.ones(n)])
+        self._jacobian = _rows(n, columns, values, self.n_dofs)
+
+    def evaluate(self, u: np.ndarray) -> ContactState:
+        x = self.reference + u[self.dofs]
+        gap = (x - self.point) @ self.normal - u[self.plate_dof]
+        return ContactState(self.nodes, gap, self._jacobian, self.stiffness, self.area)
+
+
+class NodeToSegment:
+    """Slave nodes of one body against the boundary edges of another.
+
+    Parameters
+    ----------
+    points : (n_nodes, 2)
+    nodal_dofs : (2, n_nodes)
+    slave_edges, master_edges : (n, 2) node pairs
+    master_inside : (n_master, 2)
+        A point inside the master body next to each master edge (the centroid of
+        the adjacent triangle), which orients the normals outwards.
+    youngs_modulus_mpa, thickness_mm, n_dofs, penalty :
+        as :class:`NodeToPlate` (E of the slave body).
+    """
+
+    def __init__(self, points, nodal_dofs, slave_edges, master_edges, master_inside,
+                 youngs_modulus_mpa, thickness_mm, n_dofs, penalty=DEFAULT_PENALTY):
+        self.nodes = np.unique(slave_edges)
+        length, size = tributary(points, slave_edges, self.nodes)
+        self.area = length * thickness_mm
+        self.stiffness = penalty * youngs_modulus_mpa / size * self.area
+        self.points = points
+        self.nodal_dofs = nodal_dofs
+        self.master = np.asarray(master_edges)
+        a, b = points[self.master[:, 0]], points[self.master[:, 1]]
+        tangent = b - a
+        normal = np.column_stack([tangent[:, 1], -tangent[:, 0]])
+        outward = np.einsum("ij,ij->i", normal, 0.5 * (a + b) - master_inside) > 0.0
+        self.sign = np.where(outward, 1.0, -1.0)
+        self.n_dofs = int(n_dofs)
+
+    def evaluate(self, u: np.ndarray) -> ContactState:
+        disp = u[self.nodal_dofs.T]  # (n_nodes, 2)
+        xs = self.points[self.nodes] + disp[self.nodes]
+        xa = self.points[self.master[:, 0]] + disp[self.master[:, 0]]
+        xb = self.points[self.master[:, 1]] + disp[self.master[:, 1]]
+        tangent = xb - xa
+        length2 = np.einsum("ij,ij->i", tangent, tangent)
+        # projection of every slave node on every master edge, clipped to the edge
+        xi = np.einsum("sij,ij->si", xs[:, None, :] - xa[None], tangent) / length2
+        xi = np.clip(xi, 0.0, 1.0)
+        nearest = xa[None] + xi[..., None] * tangent[None]
+        distance = np.linalg.norm(xs[:, None, :] - nearest, axis=2)
+        edge = np.argmin(distance, axis=1)
+        rows = np.arange(len(self.nodes))
+        xi = xi[rows, edge]
+        t = tangent[edge] / np.sqrt(length2[edge])[:, None]
+        normal = self.sign[edge, None] * np.column_stack([t[:, 1], -t[:, 0]])
+        gap = np.einsum("ij,ij->i", xs - nearest[rows, edge], normal)
+        a, b = self.master[edge, 0], self.master[edge, 1]
+        columns = np.column_stack([self.nodal_dofs[:, self.nodes].T, self.nodal_dofs[:, a].T,
+                                   self.nodal_dofs[:, b].T])
+        values = np.column_stack([normal, -(1.0 - xi)[:, None] * normal, -xi[:, None] * normal])
+        jacobian = _rows(len(self.nodes), columns, values, self.n_dofs)
+        return ContactState(self.nodes, gap, jacobian, self.stiffness, self.area)

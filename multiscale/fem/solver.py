@@ -1,0 +1,305 @@
+r"""The discrete model and its Newton load stepping (DESIGN.md section 5).
+
+A :class:`Model` holds a mesh, its parts (each a subdomain with a material and
+a law), the part height h, the contacts and a few extra unknowns (rigid plate
+translations). Its residual is
+
+.. math:: r(u) = h f_\mathrm{int}(u) + r_c(u) - f_\mathrm{ext},
+
+and :func:`solve` follows a list of loads with Newton's method: at each load the
+prescribed values are set, then :math:`K_{ff}\,\Delta u_f = -r_f` until
+:math:`\lVert r_f\rVert \le \mathrm{rtol}\cdot\mathrm{scale}` (scale: the larger of
+the applied forces and the reactions). A load step that does not converge is
+retried in halves (``max_cutbacks`` times); if it still fails,
+:class:`~multiscale.errors.ConvergenceError` names the load step, the load and
+the residual. No numbers come out of a failed solve.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from skfem import Basis, ElementTriP1, ElementVector, asm
+
+from multiscale.errors import ConvergenceError, ParameterError
+from multiscale.fem.elasticity import (
+    linear_elasticity,
+    neo_hookean,
+    stress_small_strain,
+    von_mises_plane,
+)
+
+__all__ = ["LAWS", "NewtonOptions", "Part", "Model", "StepResult", "Timings", "solve"]
+
+log = logging.getLogger(__name__)
+
+#: Constitutive laws of a part.
+LAWS = ("linear", "neo-hookean")
+
+
+@dataclass(frozen=True)
+class Part:
+    """A subdomain of the mesh with its material and law."""
+
+    subdomain: str
+    material: object
+    law: str = "linear"
+
+    def __post_init__(self):
+        if self.law not in LAWS:
+            raise ParameterError(f"law must be one of {', '.join(LAWS)}, got {self.law!r}")
+
+
+@dataclass(frozen=True)
+class NewtonOptions:
+    """Tolerances of the Newton iteration.
+
+    ``rtol``: residual over scale; ``max_iterations`` per attempt;
+    ``max_cutbacks``: how many times a failing load increment is halved.
+    """
+
+    rtol: float = 1e-6
+    max_iterations: int = 30
+    max_cutbacks: int = 4
+
+
+@dataclass
+class Timings:
+    """Wall-clock seconds spent in the parts of the Newton iterations."""
+
+    assembly: float = 0.0
+    factorisation: float = 0.0
+    iterations: int = 0
+    total: float = 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class StepResult:
+    """The converged state at one load.
+
+    Attributes
+    ----------
+    load : float
+    u : (n_dofs,) displacements (mm) then the extra unknowns
+    reactions : (n_dofs,) residual without the external load (forces, N)
+    iterations : int   Newton iterations, cutbacks included
+    residual : float   final residual norm, N
+    contacts : list of ContactState
+    """
+
+    load: float
+    u: np.ndarray
+    reactions: np.ndarray
+    iterations: int
+    residual: float
+    contacts: list = field(default_factory=list)
+
+
+class Model:
+    """Mesh, parts, contacts and extra unknowns of one virtual experiment.
+
+    Parameters
+    ----------
+    fem_mesh : multiscale.fem.meshing.FemMesh
+    parts : sequence of Part
+    thickness_mm : float
+        Height h of the parts (out of plane).
+    n_extra : int
+        Unknowns after the displacements (rigid plates), indices ``basis.N + i``.
+    """
+
+    def __init__(self, fem_mesh, parts, thickness_mm: float, n_extra: int = 0):
+        self.fem_mesh = fem_mesh
+        self.mesh = fem_mesh.mesh
+        self.thickness_mm = float(thickness_mm)
+        self.basis = Basis(self.mesh, ElementVector(ElementTriP1()))
+        self.n_u = self.basis.N
+        self.n_dofs = self.n_u + int(n_extra)
+        self.parts = list(parts)
+        self.contacts = []
+        self._part_bases = [Basis(self.mesh, self.basis.elem,
+                                  elements=fem_mesh.elements(p.subdomain)) for p in self.parts]
+        stiffness = sp.csr_matrix((self.n_u, self.n_u))
+        for part, basis in zip(self.parts, self._part_bases, strict=True):
+            if part.law == "linear":
+                stiffness = stiffness + asm(linear_elasticity(part.material), basis)
+        self._linear = self._pad(stiffness * self.thickness_mm)
+        self.nonlinear = any(p.law != "linear" for p in self.parts)
+
+    # ------------------------------------------------------------ helpers
+    @property
+    def points(self) -> np.ndarray:
+        return self.mesh.p.T
+
+    @property
+    def nodal_dofs(self) -> np.ndarray:
+        """(2, n_nodes) dof indices of the nodes."""
+        return self.basis.nodal_dofs
+
+    def node_dofs(self, nodes, component=None) -> np.ndarray:
+        """Dofs of ``nodes``: both components, or component 0 (x) / 1 (y)."""
+        nodes = np.asarray(nodes)
+        if component is None:
+            return self.nodal_dofs[:, nodes].T.ravel()
+        return self.nodal_dofs[component, nodes]
+
+    def add_contact(self, contact) -> None:
+        self.contacts.append(contact)
+
+    def _pad(self, matrix):
+        extra = self.n_dofs - self.n_u
+        return sp.block_diag([matrix, sp.csr_matrix((extra, extra))], format="csr") \
+            if extra else matrix.tocsr()
+
+    def displacement(self, u: np.ndarray) -> np.ndarray:
+        """Nodal displacements (n_nodes, 2) from the unknowns."""
+        return u[self.nodal_dofs.T]
+
+    # ------------------------------------------------------------ physics
+    def internal(self, u: np.ndarray):
+        """(h f_int(u), h K(u)), both padded to n_dofs."""
+        force = self._linear @ u
+        stiffness = self._linear
+        if self.nonlinear:
+            du = u[: self.n_u]
+            for part, basis in zip(self.parts, self._part_bases, strict=True):
+                if part.law == "linear":
+                    continue
+                residual, tangent = neo_hookean(part.material)
+                disp = basis.interpolate(du)
+                force = force + np.pad(asm(residual, basis, disp=disp),
+                                       (0, self.n_dofs - self.n_u)) * self.thickness_mm
+                stiffness = stiffness + self._pad(asm(tangent, basis, disp=disp)
+                                                  * self.thickness_mm)
+        return force, stiffness
+
+    def contact_states(self, u: np.ndarray) -> list:
+        return [c.evaluate(u) for c in self.contacts]
+
+    def von_mises(self, u: np.ndarray) -> np.ndarray:
+        """Element-wise von Mises stress (n_elements,), MPa (Cauchy stress for neo-Hookean)."""
+        out = np.zeros(self.mesh.nelements)
+        for part, basis in zip(self.parts, self._part_bases, strict=True):
+            gradient = basis.interpolate(u[: self.n_u]).grad  # (2, 2, n_el, n_qp)
+            if part.law == "linear":
+                strain = 0.5 * (gradient + np.swapaxes(gradient, 0, 1))
+                stress = stress_small_strain(part.material, strain)
+            else:
+                f = gradient + np.eye(2)[:, :, None, None]
+                j = f[0, 0] * f[1, 1] - f[0, 1] * f[1, 0]
+                lam, mu = part.material.lame_lambda_mpa, part.material.shear_modulus_mpa
+                b = np.einsum("ik...,jk...->ij...", f, f)
+                stress = (mu * (b - np.eye(2)[:, :, None, None])
+                          + lam * np.log(j) * np.eye(2)[:, :, None, None]) / j
+            out[basis.tind] = von_mises_plane(stress, part.material).mean(axis=-1)
+        return out
+
+
+def _newton(model, u, fixed, free, values, external, options, timings):
+    """Newton iterations at one load; returns (u, reactions, iterations, residual, states)."""
+    u = u.copy()
+    u[fixed] = values
+    residual_norm = np.inf
+    for iteration in range(1, options.max_iterations + 1):
+        start = time.perf_counter()
+        force, stiffness = model.internal(u)
+        states = model.contact_states(u)
+        for state in states:
+            force = force + state.residual()
+            stiffness = stiffness + state.tangent()
+        residual = force - external
+        scale = max(np.linalg.norm(external), np.linalg.norm(residual[fixed]), 1e-12)
+        residual_norm = float(np.linalg.norm(residual[free]))
+        timings.assembly += time.perf_counter() - start
+        if not np.isfinite(residual_norm):
+            return None, None, iteration, residual_norm, None
+        if residual_norm <= options.rtol * scale:
+            return u, force, iteration - 1, residual_norm, states
+        start = time.perf_counter()
+        matrix = stiffness[free][:, free].tocsc()
+        try:
+            lu = spla.splu(matrix, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                           options={"SymmetricMode": True})
+        except RuntimeError:  # singular: a body without support
+            return None, None, iteration, residual_norm, None
+        u[free] -= lu.solve(residual[free])
+        timings.factorisation += time.perf_counter() - start
+        timings.iterations += 1
+    return None, None, options.max_iterations, residual_norm, None
+
+
+def solve(model: Model, loads, fixed_dofs, prescribed, external,
+          options: NewtonOptions | None = None, progress: bool = False,
+          timings: Timings | None = None) -> list[StepResult]:
+    """Follow ``loads`` with Newton's method.
+
+    Parameters
+    ----------
+    model : Model
+    loads : sequence of float
+        The load parameter at each step (a force, a displacement, an angle).
+    fixed_dofs : (k,) int
+        Dofs with prescribed values.
+    prescribed : callable load -> (k,) values of ``fixed_dofs``
+    external : callable load -> (n_dofs,) applied forces, N
+    options : NewtonOptions
+    progress : bool
+        Show a tqdm bar.
+    timings : Timings, optional
+        Filled with the time spent in assembly and factorisation.
+
+    Returns
+    -------
+    list of StepResult, one per load.
+
+    Raises
+    ------
+    ConvergenceError
+        when a load step fails after all cutbacks, naming the step, the load and
+        the residual.
+    """
+    options = NewtonOptions() if options is None else options
+    fixed = np.asarray(fixed_dofs, dtype=int)
+    free = np.setdiff1d(np.arange(model.n_dofs), fixed)
+    timings = Timings() if timings is None else timings
+    start = time.perf_counter()
+    u = np.zeros(model.n_dofs)
+    previous = 0.0
+    results = []
+    steps = list(enumerate(loads, start=1))
+    if progress:
+        from tqdm import tqdm
+        steps = tqdm(steps, desc="load steps", unit="step")
+    for index, load in steps:
+        targets = [float(load)]
+        iterations = 0
+        cutbacks = 0
+        while targets:
+            target = targets[-1]
+            trial, reactions, its, residual, states = _newton(
+                model, u, fixed, free, prescribed(target), external(target), options, timings)
+            iterations += its
+            if trial is None:
+                cutbacks += 1
+                if cutbacks > options.max_cutbacks or not np.isfinite(previous):
+                    raise ConvergenceError(
+                        f"Newton's method did not converge at load step {index} of "
+                        f"{len(loads)} (load {load:g}, sub-step {target:g}): residual "
+                        f"{residual:.3e} N after {its} iterations and {cutbacks - 1} "
+                        "cutbacks; use smaller load steps, a finer mesh or a smaller penalty")
+                targets.append(0.5 * (previous + target))
+                log.debug("load step %d: cutback to %g", index, targets[-1])
+                continue
+            u, previous = trial, target
+            targets.pop()
+        log.debug("load step %d (load %g): %d iterations, residual %.2e", index, load,
+                  iterations, residual)
+        results.append(StepResult(float(load), u.copy(), reactions, iterations, residual,
+                                  states))
+    timings.total += time.perf_counter() - start
+    return results
