@@ -295,8 +295,8 @@ def export_printable(ring: Ring, out_dir: str | Path, disks: DiskFill | None = N
         for name, d in zip(disks.part_names(), disks.printed_diameters_mm, strict=True):
             disk_sizes.setdefault(name, []).append(d)
     if fits is None:
-        logger.warning("the ring does not fit the bed %s: splitting it into %d arcs",
-                       bed, len(arcs))
+        logger.info("the ring does not fit the bed %s: splitting it into %d arcs",
+                    bed, len(arcs))
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     written: list[WrittenFile] = []

@@ -42,7 +42,7 @@ def test_a_section_through_a_joint_shows_the_neck(assembled, small_ring):
     vertices, faces = read_stl(file_of(assembled, "walls.stl").path)
     layout = HingeLayout(small_ring)
     h = small_ring.height
-    for bond, end, x, y in layout.neck_centres()[::7]:
+    for bond, _end, x, y in layout.neck_centres()[::7]:
         i, j = small_ring.bonds[int(bond)]
         along = small_ring.nodes[j] - small_ring.nodes[i]
         along /= np.linalg.norm(along)
