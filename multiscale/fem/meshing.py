@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import io
 import json
 import logging
 import math
@@ -123,7 +124,12 @@ def _read(path: Path, recipe: str, parameters: dict) -> FemMesh:
     import meshio
     from skfem.io.meshio import from_meshio
 
-    mesh = from_meshio(meshio.read(path))
+    chatter = io.StringIO()
+    with contextlib.redirect_stdout(chatter):  # meshio's gmsh reader prints
+        data = meshio.read(path)
+    if chatter.getvalue().strip():
+        log.debug("meshio: %s", chatter.getvalue().strip())
+    mesh = from_meshio(data)
     return FemMesh(mesh=mesh, recipe=recipe, parameters=parameters, path=path)
 
 
