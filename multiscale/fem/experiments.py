@@ -372,14 +372,19 @@ def hinge_bend(material: Material = PLA, thickness_mm=10.0, wall_thickness_mm=2.
 
     The right end face turns rigidly by theta about the neck's centre; the
     moment is that of the reactions on it about the centre, in the current
-    configuration. k_theta is the secant M / theta over the steps up to
+    configuration (reference configuration and infinitesimal rotation for
+    ``law="linear"``). k_theta is the secant M / theta over the steps up to
     ``fit_rotation_rad`` (least squares through the origin).
     """
     fem_mesh = meshing.hinge(wall_thickness_mm, hinge_thickness_mm, hinge_length_mm,
                              mesh_dir=mesh_dir)
     model = Model(fem_mesh, [Part("hinge", material, law)], thickness_mm)
 
+    linear = law == "linear"
+
     def turn(x, theta):
+        if linear:  # the infinitesimal rotation, consistent with small strains
+            return theta * np.column_stack([-x[:, 1], x[:, 0]])
         c, s = math.cos(theta), math.sin(theta)
         return x @ np.array([[c, s], [-s, c]]) - x
 
@@ -389,7 +394,7 @@ def hinge_bend(material: Material = PLA, thickness_mm=10.0, wall_thickness_mm=2.
                   progress=progress)
     moments = []
     for step in steps:
-        x = model.points[end] + model.displacement(step.u)[end]
+        x = model.points[end] + (0.0 if linear else model.displacement(step.u)[end])
         f = step.reactions[model.nodal_dofs[:, end]].T
         moments.append(float(np.sum(x[:, 0] * f[:, 1] - x[:, 1] * f[:, 0])))
     moments = np.array(moments)

@@ -207,7 +207,8 @@ def _newton(model, u, fixed, free, values, external, options, timings):
     residual_norm = np.inf
     for iteration in range(1, options.max_iterations + 1):
         start = time.perf_counter()
-        force, stiffness = model.internal(u)
+        with np.errstate(invalid="ignore", divide="ignore"):  # inverted elements: NaN, a failure
+            force, stiffness = model.internal(u)
         states = model.contact_states(u)
         for state in states:
             force = force + state.residual()
