@@ -174,7 +174,6 @@ def write_outputs(result) -> list[Path]:
     """CSV per curve, PNG per figure, VTU of selected states, and ``summary.md``."""
     from multiscale.output import write_state_vtu
 
-    out = result.out
     files = []
     curves = {}
     for conf in result.configurations:
@@ -240,7 +239,7 @@ def _figures(result, curves) -> list[Path]:
             ax[2].bar(mids, np.nan_to_num(frac.fraction), width=0.8 * np.diff(frac.bin_edges) / e
                       / max(len(curves), 1), alpha=0.6, label=name)
     ax[0].set(xlabel="area strain", ylabel="cord tension T (N) or P (MPa)", title="bulk ramp")
-    ax[1].set(xlabel="P / E", ylabel="B / E", title="bulk modulus", yscale="log")
+    ax[1].set(xlabel="P / E", ylabel="B / E", title="bulk modulus")
     ax[2].set(xlabel="P / E", ylabel="<g_C> / (<g_C> + <g_R>)", title="compression fraction")
     for a in ax:
         a.legend(fontsize=7)
@@ -268,7 +267,7 @@ def _figures(result, curves) -> list[Path]:
     for conf in result.configurations:
         ax.plot([r["pressure_over_E"] for r in conf.rows], [r["G_over_B"] for r in conf.rows],
                 "o-", label=conf.name)
-    ax.set(xlabel="P / E", ylabel="G / B", title="G / B", yscale="log")
+    ax.set(xlabel="P / E", ylabel="G / B", title="G / B")
     ax.legend(fontsize=7)
     fig.tight_layout()
     files.append(out / "g_over_b.png")

@@ -79,6 +79,13 @@ def test_every_subcommand_has_help(capsys):
     assert "usage" in capsys.readouterr().out
 
 
-def test_run_prints_the_summary(capsys):
-    assert main(["run", "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["n_nodes"] == 64
+def test_run_prints_the_summary(capsys, tmp_path):
+    from pathlib import Path
+
+    packing = Path(__file__).parent / "dem" / "data" / "n7_packing.json"
+    out = tmp_path / "run"
+    assert main(["run", "--quick", "--fill", f"{packing}:0", "--out", str(out), "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["configurations"]["7 particles"]
+    assert len(rows) == 2
+    assert set(rows[0]) >= {"pressure_over_E", "B_over_E", "G_over_E", "G_over_B"}
+    assert (out / "summary.md").exists() and (out / "g_over_b.png").exists()

@@ -1,4 +1,4 @@
-"""``multiscale run``: the main job."""
+"""``multiscale run``: the main job, the default study (7-particle ring, bulk and shear)."""
 
 from __future__ import annotations
 
@@ -6,17 +6,28 @@ __all__ = ["register"]
 
 
 def _run(args) -> int:
-    # Until the ring study lands, the main job prints the geometry summary.
-    from multiscale.commands.geometry import _run as geometry
+    from multiscale.commands.study import print_result
+    from multiscale.studies import default_study, run_study
 
-    return geometry(args)
+    study = default_study(args.fill, quick=args.quick)
+    print_result(run_study(study, args.out, progress=args.progress), args.json)
+    return 0
 
 
 def register(subparsers, common) -> None:
     p = subparsers.add_parser(
-        "run", parents=[common], help="the main job (for now: the geometry summary)",
-        description="Run the default study. Until the ring model lands this prints the "
-                    "geometry summary.")
-    p.add_argument("--config", metavar="FILE.toml", help="TOML file setting ring parameters")
-    p.add_argument("--json", action="store_true", help="print JSON")
+        "run", parents=[common], help="the main job: the 7-particle ring under bulk and shear",
+        description="The default study: the ring with the densest 7-disk packing in every "
+                    "cell, a 50-step cord ramp (loading and unloading) and shear ramps at 5 "
+                    "pressures; prints P/E, B/E, G/E, G/B and where the figures are.")
+    p.add_argument("--out", default="results/run", metavar="DIR",
+                   help="output directory (default: %(default)s)")
+    p.add_argument("--fill", default="studies/packings/N7/packings.json:0",
+                   help="the packing (default: %(default)s)")
+    p.add_argument("--quick", action="store_true",
+                   help="a reduced run (10 bulk steps, shear at 2 pressures)")
+    p.add_argument("--progress", action="store_true")
+    p.add_argument("--json", action="store_true",
+                   help='print {"configurations": {NAME: [{"pressure_over_E", "B_over_E", '
+                        '"G_over_E", "G_over_B"}, ...]}}')
     p.set_defaults(func=_run)

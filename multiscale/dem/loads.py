@@ -183,6 +183,7 @@ class StepRecord:
     rearranged: bool
     fire_steps: int
     max_force_n: float
+    instabilities: int = 0
 
     @property
     def load(self) -> Load:
@@ -249,10 +250,31 @@ def _network(model: RingModel, x, threshold: float) -> frozenset:
                      + [("pw", int(a), int(b)) for a, b in c["pw"]])
 
 
+#: Largest push (mm) along an unstable mode, and how many pushes a step may take.
+ESCAPE_AMPLITUDE_MM = 0.05
+MAX_ESCAPES = 10
+
+
+def _unstable_mode(model: RingModel, x, kl, threshold: float = 1e-3):
+    """A displacement along the most negative curvature of the potential at ``x``, or None.
+
+    ``threshold`` (N/mm) separates a negative eigenvalue from the finite-difference
+    noise around the zero modes.
+    """
+    h = model.stiffness_matrix(x, kl)
+    w, v = np.linalg.eigh(h)
+    if w[0] >= -threshold:
+        return None
+    mode = v[:, 0].reshape(-1, 2)
+    mode *= ESCAPE_AMPLITUDE_MM / np.abs(mode).max()
+    return mode
+
+
 def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearSetup | None = None,
                  kind: str = "bulk", force_tolerance_n: float = FORCE_TOLERANCE_N,
                  contact_threshold_n: float = CONTACT_THRESHOLD_N, progress: bool = False,
-                 label: str = "", max_steps: int = 2_000_000) -> Ramp:
+                 label: str = "", max_steps: int = 2_000_000,
+                 stability: bool | None = None) -> Ramp:
     """Apply ``loads`` one after the other, each a FIRE minimisation from the last state.
 
     Parameters
@@ -271,6 +293,12 @@ def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearS
         Contacts with a smaller force are not counted in the network.
     progress : bool
         Show a tqdm progress bar.
+    stability : bool, optional
+        After each converged step, test the Hessian of the total potential
+        (:meth:`RingModel.stiffness_matrix`) for a negative curvature; if there is
+        one the state is an unstable equilibrium (a symmetric ring beyond its
+        buckling load): push it along that mode and minimise again. Off by
+        default: the dense Hessian costs O(n^3) per step.
 
     Raises
     ------
@@ -278,6 +306,8 @@ def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearS
         naming the step and the load.
     """
     x = model.initial_state() if x0 is None else np.array(x0, dtype=float)
+    if stability is None:
+        stability = False
     h = model.height_mm
     r_out = model.ring.outer_radius
     records, states = [], []
@@ -289,8 +319,18 @@ def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearS
         iterator = tqdm(loads, desc=label or kind, unit="step", leave=False)
     for i, load in enumerate(iterator):
         where = f"{label + ' ' if label else ''}{kind} step {i} ({load.describe()})"
-        res = model.relax(x, kernel_load(model, load, shear), force_tolerance_n,
-                          max_steps=max_steps, where=where)
+        kl = kernel_load(model, load, shear)
+        res = model.relax(x, kl, force_tolerance_n, max_steps=max_steps, where=where)
+        escapes = 0
+        if stability:
+            while escapes < MAX_ESCAPES:
+                mode = _unstable_mode(model, res.x, kl)
+                if mode is None:
+                    break
+                escapes += 1
+                log.info("%s: unstable equilibrium, pushed along its mode (%d)", where, escapes)
+                res = model.relax(res.x + mode, kl, force_tolerance_n, max_steps=max_steps,
+                                  where=where)
         x = res.x
         cord_len, f = model.cord(x)
         outer = model.outer_area(x)
@@ -318,7 +358,7 @@ def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearS
             shear_displacement_mm=disp, internal_energy_nmm=u_int, load_work_nmm=work,
             dissipated_nmm=work - de, n_pp=n_pp, n_pw=len(network) - n_pp,
             contacts_broken=broken, contacts_formed=formed, rearranged=bool(broken or formed),
-            fire_steps=res.n_steps, max_force_n=res.max_force_n)
+            fire_steps=res.n_steps, max_force_n=res.max_force_n, instabilities=escapes)
         records.append(rec)
         states.append(x.copy())
         prev = {"load": load, "record": rec, "network": network}

@@ -500,7 +500,8 @@ class RingModel:
             k[: self.n_nodes] += 2.0 * 3 * self.stiffness.k_pb_n_per_mm
         return float(k.max())
 
-    def relax(self, x, load: KernelLoad = KernelLoad(), force_tolerance_n: float = FORCE_TOLERANCE_N,
+    def relax(self, x, load: KernelLoad = KernelLoad(),
+              force_tolerance_n: float = FORCE_TOLERANCE_N,
               max_steps: int = 2_000_000, fire: FireParams = FireParams(dt=0.1, dt_max_factor=10.0),
               chunk: int = 50_000, where: str = "") -> Relaxation:
         """FIRE-minimise from ``x`` under ``load`` until every force is below the tolerance.

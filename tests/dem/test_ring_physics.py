@@ -56,7 +56,8 @@ def test_free_hinge_ring_has_no_stiffness_against_cavity_collapse():
     with pytest.raises(RingCollapseError, match="bulk step 0"):
         quasi_static(free, [Load(pressure_mpa=1e-3)], x0)
     hinged = RingModel.build(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=200.0))
-    ev = np.linalg.eigvalsh(hinged.stiffness_matrix(x, kernel_load(hinged, Load(pressure_mpa=1e-4))))
+    small = kernel_load(hinged, Load(pressure_mpa=1e-4))
+    ev = np.linalg.eigvalsh(hinged.stiffness_matrix(x, small))
     assert ev[3] > 0.0 and abs(ev[0]) < 1e-8 * ev[-1]
     ramp = quasi_static(hinged, [Load(pressure_mpa=1e-3)], x0)
     assert ramp.steps[0].cavity_area_mm2 < ring.cavity_area

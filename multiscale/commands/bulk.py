@@ -1,0 +1,60 @@
+"""``multiscale bulk``: one bulk ramp (pressure or cord), loading and unloading."""
+
+from __future__ import annotations
+
+import json
+
+__all__ = ["register"]
+
+
+def _run(args) -> int:
+    from multiscale.commands._ring_options import stiffness_from_args
+    from multiscale.config import ring_from_config
+    from multiscale.dem.loads import bulk_loads, quasi_static
+    from multiscale.dem.ring import Fill, RingModel
+    from multiscale.studies_analysis import bulk_curve
+
+    ring = ring_from_config(args.config)
+    model = RingModel.build(ring, Fill.parse(args.fill, seed=args.seed), stiffness_from_args(args))
+    if args.load == "cord":
+        top = args.max_pressure * ring.outer_radius * ring.height
+        loads = bulk_loads(top, args.steps, not args.no_unload, kind="cord")
+    else:
+        loads = bulk_loads(args.max_pressure, args.steps, not args.no_unload)
+    ramp = quasi_static(model, loads, force_tolerance_n=args.tolerance, progress=args.progress)
+    if args.out:
+        ramp.to_json(args.out)
+    bc = bulk_curve(model, ramp)
+    e = model.stiffness.youngs_modulus_mpa
+    rows = [{"step": s.step, "pressure_mpa": s.pressure_equivalent_mpa,
+             "cord_tension_n": s.cord_tension_n, "cord_fraction": s.cord_fraction,
+             "area_strain": float(bc["area_strain"][i]),
+             "B_over_E": None if bc["B_mpa"][i] != bc["B_mpa"][i] else float(bc["B_mpa"][i] / e),
+             "rearranged": s.rearranged, "dissipated_nmm": s.dissipated_nmm}
+            for i, s in enumerate(ramp.steps)]
+    if args.json:
+        print(json.dumps({"model": model.describe(), "steps": rows}, indent=2))
+    else:
+        print(f"{'step':>4} {'P (MPa)':>10} {'f':>6} {'area strain':>12} {'B/E':>10}  snap")
+        for r in rows:
+            b = "" if r["B_over_E"] is None else f"{r['B_over_E']:.3g}"
+            print(f"{r['step']:>4} {r['pressure_mpa']:>10.4g} {r['cord_fraction']:>6.3f} "
+                  f"{r['area_strain']:>12.4g} {b:>10}  {'*' if r['rearranged'] else ''}")
+    return 0
+
+
+def register(subparsers, common) -> None:
+    from multiscale.commands._ring_options import add_model_options
+
+    p = subparsers.add_parser(
+        "bulk", parents=[common], help="one bulk ramp of the ring (pressure or cord)",
+        description="Quasi-static bulk ramp: every step a FIRE minimisation; prints the area "
+                    "strain, B/E and rearrangements per step.")
+    add_model_options(p)
+    p.add_argument("--load", choices=("cord", "pressure"), default="cord")
+    p.add_argument("--max-pressure", type=float, default=0.07,
+                   help="largest pressure, MPa (cord: T = P R h) (default: %(default)s)")
+    p.add_argument("--steps", type=int, default=50, help="loading steps (default: %(default)s)")
+    p.add_argument("--no-unload", action="store_true", help="do not unload")
+    p.add_argument("--out", metavar="FILE.json", help="write the ramp (states included)")
+    p.set_defaults(func=_run)

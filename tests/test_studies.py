@@ -1,0 +1,86 @@
+"""Studies: a reduced study runs, its outputs round-trip, a second run resumes."""
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from multiscale.dem.loads import Ramp
+from multiscale.errors import ConfigError
+from multiscale.output import read_state_vtu
+from multiscale.studies import Study, run_study
+from multiscale.studies_analysis import read_csv
+
+PACKING = Path(__file__).parent / "dem" / "data" / "n7_packing.json"
+STUDIES = Path(__file__).parents[1] / "studies"
+
+
+def reduced(fill=f"{PACKING}:0", name="7 particles"):
+    return Study.from_dict({
+        "title": "reduced", "configuration": [{"name": name, "fill": fill}],
+        "bulk": {"load": "cord", "max_pressure_mpa": 0.03, "steps": 4},
+        "shear": {"pressures_mpa": [0.01, 0.02], "max_force_n": 6.0, "steps": 3,
+                  "force_window_n": [1.0, 6.0]}})
+
+
+def test_reduced_study_writes_everything_and_round_trips(tmp_path):
+    result = run_study(reduced("disk:45", "one 45 mm disk"), tmp_path)
+    d = tmp_path / "one_45_mm_disk"
+    for name in ("bulk.csv", "shear_0.01.csv", "table.csv", "bulk.json", "start.vtu",
+                 "bulk_max_load.vtu", "shear_0.02_max_force.vtu"):
+        assert (d / name).exists(), name
+    for name in ("bulk.png", "shear.png", "g_over_b.png", "summary.md"):
+        assert (tmp_path / name).exists()
+    conf = result.configurations[0]
+    # CSV
+    bulk = read_csv(d / "bulk.csv")
+    assert np.allclose(bulk["area_strain"][1:], 1 - conf.bulk.column("cavity_area_mm2")[1:]
+                       / conf.bulk.steps[0].cavity_area_mm2)
+    # JSON ramp
+    back = Ramp.from_json(d / "bulk.json")
+    assert back.steps == conf.bulk.steps
+    assert np.array_equal(back.states, conf.bulk.states)
+    # VTU via meshio
+    vtu = read_state_vtu(d / "bulk_max_load.vtu")
+    top = int(np.argmax(conf.bulk.column("cord_tension_n")))
+    assert np.allclose(vtu["disk_centres"], conf.model.disks_of(conf.bulk.states[top]))
+    assert np.allclose(vtu["disk_radii"], conf.model.radii_mm)
+    assert len(vtu["walls"]) == conf.model.ring.n_bonds
+    c = conf.model.contacts(conf.bulk.states[top], threshold_n=1e-4)
+    assert np.allclose(np.sort(vtu["contact_forces"]),
+                       np.sort(np.concatenate([c["pp_force"], c["pw_force"]])))
+    table = json.loads((d / "table.json").read_text())
+    assert [r["pressure_mpa"] for r in table["rows"]] == [0.01, 0.02]
+    summary = (tmp_path / "summary.md").read_text()
+    assert "| one 45 mm disk |" in summary and "Trends" in summary
+
+
+def test_a_second_run_resumes_from_the_saved_ramps(tmp_path):
+    study = reduced("disk:45", "d")
+    run_study(study, tmp_path)
+    t = time.perf_counter()
+    again = run_study(study, tmp_path)
+    assert time.perf_counter() - t < 10.0
+    assert again.configurations[0].bulk.steps[0].cavity_area_mm2 > 0
+
+
+@pytest.mark.slow
+def test_the_seven_particle_ring_study(tmp_path):
+    result = run_study(reduced(), tmp_path)
+    rows = result.table()["configurations"]["7 particles"]
+    assert len(rows) == 2 and all(r["B_over_E"] > 0 for r in rows)
+
+
+@pytest.mark.parametrize("path", sorted(STUDIES.glob("*.toml")))
+def test_study_files_parse(path):
+    study = Study.from_toml(path)
+    assert study.configurations and study.bulk_settings()["steps"] > 0
+
+
+def test_bad_study_keys():
+    with pytest.raises(ConfigError, match="unknown key"):
+        Study.from_dict({"configuration": [{"name": "a", "fill": "empty"}], "bulkk": {}})
+    with pytest.raises(ConfigError, match="configuration"):
+        Study.from_dict({"title": "x"})
