@@ -27,7 +27,7 @@ def _run(args) -> int:
 
     cell = cell_from_config(args.cell)
     spec = EnumerationSpec(cell, args.particles, args.trials, args.seed,
-                           _ratios(args.radius_ratios))
+                           _ratios(args.radius_ratios), chunk_size=args.chunk_size)
     executor = make_executor(args.workers, args.scheduler)
     try:
         result = enumerate_packings(spec, args.out, executor, progress=not args.no_progress)
@@ -73,6 +73,8 @@ def register(subparsers, common) -> None:
                    help="local worker processes (default: all cores)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run on a Dask distributed cluster (needs the dask extra)")
+    p.add_argument("--chunk-size", type=int, default=200,
+                   help="trials per saved chunk (part of the run's identity; default 200)")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
     p.add_argument("--plot", action="store_true", help="also draw DIR/gallery.png")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")

@@ -22,6 +22,9 @@ PRESSURE_JUMP = 2
 MAX_GROWTH = 3
 STATUS_NAMES = ("jammed", "no_convergence", "pressure_jump", "max_growth_steps")
 
+# largest displacement of a disk in one exact separation, in units of its radius
+MAX_SEPARATION = 0.1
+
 # indices into the float parameter array
 P_TARGET, P_TOL, GROWTH, MIN_STEP, FTOL, FIRE_DT, DT_MAX_F, DT_MIN_F, N_DELAY, F_INC, F_DEC, \
     ALPHA_START, F_ALPHA, MAX_UPHILL, INIT_DELAY, ALPHA, NEWTON_FTOL, USE_NEWTON = range(18)
@@ -249,31 +252,48 @@ def _separate(pos, radii, nodes, segments, half_thickness, pp, pw, max_iter, nor
         if not settled:
             return False
         # a hair beyond contact, so that round-off cannot leave an overlap
+        step = rhs  # reuse: the displacement of each disk, flattened
+        step[:] = 0.0
         for p in range(m):
             c = idx[p]
             amount = y[p] * (1.0 + 1e-9)
             j, k = first[c], second[c]
-            x[j, 0] += amount * normal[c, 0]
-            x[j, 1] += amount * normal[c, 1]
+            step[2 * j] += amount * normal[c, 0]
+            step[2 * j + 1] += amount * normal[c, 1]
             if k >= 0:
-                x[k, 0] -= amount * normal[c, 0]
-                x[k, 1] -= amount * normal[c, 1]
+                step[2 * k] -= amount * normal[c, 0]
+                step[2 * k + 1] -= amount * normal[c, 1]
+        # the linearisation holds for displacements small against the disks; a large
+        # one means a nearly rigid cluster: leave it to the minimiser
+        for i in range(n):
+            if step[2 * i] ** 2 + step[2 * i + 1] ** 2 > (MAX_SEPARATION * radii[i]) ** 2:
+                return False
+        for i in range(n):
+            x[i, 0] += step[2 * i]
+            x[i, 1] += step[2 * i + 1]
     return False
 
 
 @njit(cache=True)
-def relax(pos, radii, nodes, segments, half_thickness, pp, pw, fp, max_steps, forces, work):
-    """FIRE, then (if enabled) Newton's method on the settled contact network.
+def relax(pos, radii, nodes, segments, half_thickness, pp, pw, fp, max_steps, forces, work,
+          ws):
+    """Minimise the energy at fixed radii, in place.
 
-    ``work`` (4,) int accumulates FIRE steps, Newton iterations, Newton successes and
-    separations (unjammed relaxations solved exactly).
-    Returns True when the largest force is below the tolerance.
+    The fast path first tries the exact separation of an unjammed packing
+    (:func:`separate`), then FIRE to a loose tolerance and Newton's method on the
+    settled contact network; the plain path is FIRE alone. ``work`` (4,) int
+    accumulates FIRE steps, Newton iterations, Newton successes and separations;
+    ``ws`` is a :func:`_workspace`.
+
+    Returns 0 if the relaxation failed, 1 if the largest force is below the
+    tolerance, 2 if all overlaps were removed exactly (zero energy and pressure).
     """
     if fp[USE_NEWTON] > 0.0:
-        if separate(pos, radii, nodes, segments, half_thickness, pp, pw, 20):
+        if _separate(pos, radii, nodes, segments, half_thickness, pp, pw, 20, ws[0], ws[1],
+                     ws[2], ws[3], ws[4], ws[5], ws[6], ws[7], ws[8], ws[9], ws[10]):
             work[3] += 1
             forces[:] = 0.0
-            return True
+            return 2
         # FIRE to a loose tolerance, then Newton to the tight one
         ftol_loose = fp[NEWTON_FTOL] / (2.0 * radii.mean())
         saved = fp[FTOL]
@@ -283,10 +303,10 @@ def relax(pos, radii, nodes, segments, half_thickness, pp, pw, fp, max_steps, fo
         fp[FTOL] = saved
         work[0] += n
         if not ok:
-            return False
+            return 0
         ftol = fp[FTOL] / (2.0 * radii.mean())
         if max_force(forces) < ftol:
-            return True
+            return 1
         trial = pos.copy()
         ok, iters = newton_polish(trial, radii, nodes, segments, half_thickness, pp, pw,
                                   fp[ALPHA], ftol, ftol_loose, forces)
@@ -294,16 +314,16 @@ def relax(pos, radii, nodes, segments, half_thickness, pp, pw, fp, max_steps, fo
         if ok:
             pos[:] = trial
             work[2] += 1
-            return True
+            return 1
         # Newton could not finish (network changed or an unstable direction): FIRE it
         ok, n = fire_relax(pos, radii, nodes, segments, half_thickness, pp, pw, fp,
                            max_steps, forces)
         work[0] += n
-        return ok
+        return 1 if ok else 0
     ok, n = fire_relax(pos, radii, nodes, segments, half_thickness, pp, pw, fp, max_steps,
                        forces)
     work[0] += n
-    return ok
+    return 1 if ok else 0
 
 
 @njit(cache=True)
@@ -330,6 +350,7 @@ def jam_trial(pos, ratios, nodes, segments, half_thickness, pp, pw, area, fp, ip
     state_touches = False  # whether the accepted state has any overlap
     growth = 0
     fast = fp[USE_NEWTON] > 0.0
+    ws = _workspace(n, pp.shape[0] + pw.shape[0])
     n_points = 0
     phi1 = p1 = phi2 = p2 = 0.0
     while True:
@@ -364,14 +385,16 @@ def jam_trial(pos, ratios, nodes, segments, half_thickness, pp, pw, area, fp, ip
             radii[i] = trial_scale * ratios[i]
         trial[:] = state
         growth += 1
-        ok = relax(trial, radii, nodes, segments, half_thickness, pp, pw, fp, ip[MAX_RELAX],
-                   forces, work)
-        if not ok:
+        code = relax(trial, radii, nodes, segments, half_thickness, pp, pw, fp, ip[MAX_RELAX],
+                     forces, work, ws)
+        if code == 0:
             pos[:] = trial
             return NO_CONVERGENCE, trial_scale, 0.0, growth
         sigma = sigma_unit * trial_scale
-        pressure = virial_pressure(trial, radii, nodes, segments, half_thickness, pp, pw,
-                                   fp[ALPHA], area) * sigma * sigma
+        pressure = 0.0
+        if code == 1:
+            pressure = virial_pressure(trial, radii, nodes, segments, half_thickness, pp, pw,
+                                       fp[ALPHA], area) * sigma * sigma
         if abs(pressure - p_target) < fp[P_TOL] * p_target:
             pos[:] = trial
             return JAMMED, trial_scale, pressure, growth
@@ -385,8 +408,9 @@ def jam_trial(pos, ratios, nodes, segments, half_thickness, pp, pw, area, fp, ip
         if pressure < p_target:
             state[:] = trial
             state_scale = trial_scale
-            state_touches = pressure > 0.0 or _any_overlap(trial, radii, nodes, segments,
-                                                            half_thickness, pp, pw)
+            state_touches = code == 1 and (
+                pressure > 0.0 or _any_overlap(trial, radii, nodes, segments, half_thickness,
+                                               pp, pw))
             if trial_step < step:
                 step -= trial_step  # stay inside the bracket below the last rejection
         elif trial_step < step:

@@ -265,7 +265,11 @@ def jam(cell: Cell, n_disks: int, seed: int | np.random.SeedSequence = 0, radius
     pp_c, pw_c = c.pp_pairs, c.pw_pairs
     rattlers = find_rattlers(len(ratios), pp_c, pw_c)
     min_eig = float("nan")
-    if status == kernel.JAMMED:
+    # a disk outside its cell cannot be part of a packing, whatever its pressure says
+    depth = cell.free_region.signed_distances(pos) - radii
+    if status == kernel.JAMMED and np.any(depth < -1e-4 * radii):
+        reason = "escaped"
+    elif status == kernel.JAMMED:
         keep = np.setdiff1d(np.arange(len(ratios)), rattlers)
         if keep.size == 0:
             reason = "unstable"
