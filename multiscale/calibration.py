@@ -145,12 +145,16 @@ class Calibration:
           beam, ``k_theta = E h t_h^3 / (12 L_h)``;
         - wall: ``E A = E t h`` and ``k_s = E A / L``;
         - contact: the line contact of two elastic cylinders has no constant
-          stiffness; the estimate is the secant stiffness at 10 N of the approach
-          of a cylinder (radius R, height h) pressed on a half-plane,
-          ``delta = (2 P'/(pi E*)) (2 ln(4R/a) - 1)`` with
+          stiffness; the estimate is the secant stiffness at 10 N from the
+          diametral compression of a disk (radius R, height h) between two rigid
+          plates, ``delta = (2 P'/(pi E*)) (2 ln(4R/a) - 1)`` with
           ``a^2 = 4 P' R/(pi E*)`` and ``P' = F/h`` (Johnson, Contact Mechanics,
-          1985, section 5.6), counted twice for two equal disks. Run
-          ``multiscale calibrate`` for the FEM values.
+          1985, section 5.6; the FEM, ``multiscale contact --case disk-plates``,
+          agrees within 0.5 % from 1 to 50 N). Each plate contact takes half of
+          it, ``k_pb = 2 F / delta``; two equal frictionless disks touch like a
+          disk on a rigid plane, so their centres approach by ``delta``,
+          ``k_pp = F / delta``. The disk-wall value is for a rigid wall (a PLA
+          wall is softer). Run ``multiscale calibrate`` for the FEM values.
         """
         base = cls(particle_youngs_modulus_mpa=particle_youngs_modulus_mpa,
                    disk_diameter_mm=disk_diameter_mm)
@@ -173,8 +177,8 @@ class Calibration:
         p_line = force / h
         a = math.sqrt(4.0 * p_line * radius / (math.pi * e_star))
         approach_flat = 2.0 * p_line / (math.pi * e_star) * (2.0 * math.log(4.0 * radius / a) - 1.0)
-        values["k_pb_n_per_mm"] = overrides.get("k_pb_n_per_mm", force / approach_flat)
-        values["k_pp_n_per_mm"] = overrides.get("k_pp_n_per_mm", force / (2.0 * approach_flat))
+        values["k_pb_n_per_mm"] = overrides.get("k_pb_n_per_mm", 2.0 * force / approach_flat)
+        values["k_pp_n_per_mm"] = overrides.get("k_pp_n_per_mm", force / approach_flat)
         values["fit"] = overrides.get("fit", {"method": "closed-form estimates", "force_n": force})
         return cls(**values)
 

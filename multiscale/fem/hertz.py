@@ -55,12 +55,12 @@ def hertz_pressure(x_mm, force_per_length, radius_mm, modulus_mpa):
 
 
 def disk_diametral_approach(force_per_length, radius_mm, modulus_mpa):
-    r"""Approach of a disk on a half-plane of equal modulus, per contact (estimate).
+    r"""Decrease of the diameter of a disk compressed between two rigid plates.
 
     :math:`\delta = (2P'/(\pi E^*)) (2\ln(4R/a) - 1)` (Johnson 1985, section 5.6),
-    the estimate behind :meth:`multiscale.calibration.Calibration.default`.
-    Compared with the FEM in the docs; not a check (it ignores the disk's finite
-    size and Poisson effects).
+    the estimate behind :meth:`multiscale.calibration.Calibration.default`. The
+    FEM (``disk-plates``) agrees with it within 0.5 % from 1 to 50 N on a 20 mm
+    disk (``tests/fem/test_hertz.py``).
     """
     p = np.asarray(force_per_length, dtype=float)
     a = hertz_half_width(p, radius_mm, modulus_mpa)
