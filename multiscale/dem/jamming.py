@@ -85,9 +85,9 @@ class JammingParams:
     newton_start_tolerance: float = 1e-10
     use_newton: bool = True
     min_step: float = 1e-15
-    max_relax_steps: int = 2_000_000
+    max_relax_steps: int = 1_000_000
     max_growth_steps: int = 100_000
-    max_fire_steps: int = 20_000_000
+    max_fire_steps: int = 5_000_000
     stability_tolerance: float = 1e-9
     alpha: float = 2.0
     fire: FireParams = field(default_factory=FireParams)

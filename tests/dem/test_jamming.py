@@ -136,3 +136,12 @@ def test_a_square_cell_jams_four_disks_on_the_square_lattice():
         assert r.phi == pytest.approx(np.pi / 4, rel=1e-6)
         np.testing.assert_allclose(2 * r.radii_mm, 5.0, rtol=1e-6)
     assert {r.reason for r in results if not r.valid} <= {"unstable"}
+
+
+def test_bounded_work_is_reported_and_never_kept_as_jammed():
+    starved = JammingParams(use_newton=False, max_relax_steps=5)
+    r = jam(CELL, 6, seed=1, params=starved)
+    assert not r.valid and r.reason == "no_convergence"
+    short = JammingParams(max_growth_steps=3)
+    r = jam(CELL, 6, seed=1, params=short)
+    assert not r.valid and r.reason == "max_growth_steps"
