@@ -229,16 +229,36 @@ class Fill:
 
 
 def _resolve_packing_path(spec: str) -> str:
-    """``spec`` as given, or relative to the repository when it is not found from here."""
+    """``spec`` with its path found: as given, else relative to the repository, else in the
+    package data.
+
+    The package ships the enumerated packings of the default cell
+    (``multiscale/data/packings/N6/packings.json`` and ``N7``), so a path ending in
+    ``packings/N7/packings.json`` (as in the study files and ``multiscale run``) works from
+    any directory, also after ``pip install .``.
+    """
     path, sep, index = spec.rpartition(":")
     if not sep or not index.isdigit():
         path, sep, index = spec, "", ""
     candidate = Path(path)
     if not candidate.exists() and not candidate.is_absolute():
         repo = Path(__file__).resolve().parents[2] / candidate
+        packaged = _packaged_packings(candidate)
         if repo.exists():
             candidate = repo
+        elif packaged is not None:
+            candidate = packaged
     return f"{candidate}{sep}{index}"
+
+
+def _packaged_packings(path: Path) -> Path | None:
+    """The shipped ``packings/<NK>/packings.json`` whose last two parts match ``path``."""
+    from importlib.resources import files
+
+    if len(path.parts) < 2 or path.name != "packings.json":
+        return None
+    shipped = files("multiscale") / "data" / "packings" / path.parts[-2] / "packings.json"
+    return Path(str(shipped)) if shipped.is_file() else None
 
 
 def packing_on_cell(ring: Ring, packing: Packing, k: int) -> np.ndarray:

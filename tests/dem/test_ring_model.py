@@ -181,3 +181,25 @@ def test_collapse_is_detected(packed):
     with pytest.raises(RingCollapseError, match="step 4"):
         packed.check(crossed, where="step 4")
     packed.check(x)
+
+
+def test_the_enumerated_packings_are_found_from_any_directory(tmp_path, monkeypatch):
+    """The study files' ``studies/packings/N7/packings.json:0`` resolves outside the repo
+    (via the repository, and via the package data a ``pip install .`` ships)."""
+    from pathlib import Path
+
+    from multiscale.dem.ring import _packaged_packings
+
+    monkeypatch.chdir(tmp_path)
+    model = RingModel.build(fill="studies/packings/N7/packings.json:0")
+    assert model.n_disks == 7 * model.ring.n_cells
+    assert model.packing_fraction == pytest.approx(0.6927, abs=1e-4)
+    for n, k, phi in [(6, 0, 0.6679), (6, 1, 0.6678), (7, 0, 0.6927)]:
+        shipped = _packaged_packings(Path(f"elsewhere/packings/N{n}/packings.json"))
+        assert shipped is not None and shipped.is_file()
+        repo = Path(__file__).parents[2] / f"studies/packings/N{n}/packings.json"
+        assert json.loads(shipped.read_text()) == json.loads(repo.read_text())
+        from multiscale.dem.packing import packing_from_spec
+
+        assert packing_from_spec(f"{shipped}:{k}").phi == pytest.approx(phi, abs=1e-4)
+    assert _packaged_packings(Path("packings/N99/packings.json")) is None
