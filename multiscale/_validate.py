@@ -53,3 +53,30 @@ def integer_at_least(
     if value < minimum:
         raise error(f"{name} must be an integer >= {minimum}, got {value}")
     return value
+
+
+def dataclass_from_mapping(cls, data, source: str, error: type[Exception] | None = None,
+                           noun: str = "key"):
+    """``cls(**data)`` for a dataclass, with errors that name ``source`` and the valid keys.
+
+    Unknown keys and invalid values raise ``error`` (default
+    :class:`multiscale.errors.ConfigError`).
+    """
+    from dataclasses import fields
+
+    from multiscale.errors import ConfigError
+
+    error = error or ConfigError
+    if not isinstance(data, dict):
+        raise error(f"{source}: expected a JSON object or TOML table, got {type(data).__name__}")
+    known = {f.name for f in fields(cls)}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise error(f"{source}: unknown {noun}(s) {', '.join(map(repr, unknown))}; valid "
+                    f"{noun}s are {', '.join(sorted(known))}")
+    try:
+        return cls(**data)
+    except ParameterError as exc:
+        if isinstance(exc, error):
+            raise
+        raise error(f"{source}: {exc}") from None

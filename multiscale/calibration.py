@@ -23,10 +23,10 @@ import json
 import math
 import os
 import tempfile
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from multiscale._validate import finite_number, positive_length
+from multiscale._validate import dataclass_from_mapping, finite_number, positive_length
 from multiscale.errors import ConfigError, ParameterError
 
 __all__ = ["PLA_POISSON", "PLA_YOUNGS_MPA", "Calibration", "write_json_atomic"]
@@ -192,17 +192,7 @@ class Calibration:
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "calibration record") -> Calibration:
-        if not isinstance(data, dict):
-            raise ConfigError(f"{source}: expected a JSON object, got {type(data).__name__}")
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ConfigError(f"{source}: unknown key(s) {', '.join(unknown)}; valid keys are "
-                              f"{', '.join(sorted(known))}")
-        try:
-            return cls(**data)
-        except ParameterError as exc:
-            raise ConfigError(f"{source}: {exc}") from None
+        return dataclass_from_mapping(cls, data, source)
 
     @classmethod
     def from_json(cls, path: str | Path) -> Calibration:

@@ -13,7 +13,7 @@ from numba import njit
 from multiscale.dem.contacts import accumulate
 from multiscale.dem.fire import fire_update, max_force
 from multiscale.dem.newton import newton_polish
-from multiscale.dem.potentials import closest_point_on_segment, repulsive_force
+from multiscale.dem.potentials import disk_wall, repulsive_force
 
 # status codes of a trial
 JAMMED = 0
@@ -45,11 +45,8 @@ def virial_pressure(pos, radii, nodes, segments, half_thickness, pp, pw, alpha, 
         if r < sigma:
             total += repulsive_force(1.0 - r / sigma, 1.0, sigma, alpha) * r
     for c in range(pw.shape[0]):
-        j, w = pw[c, 0], pw[c, 1]
-        a, b = segments[w, 0], segments[w, 1]
-        s, cx, cy = closest_point_on_segment(pos[j, 0], pos[j, 1], nodes[a, 0], nodes[a, 1],
-                                             nodes[b, 0], nodes[b, 1])
-        gap = np.sqrt((pos[j, 0] - cx) ** 2 + (pos[j, 1] - cy) ** 2) - half_thickness
+        j = pw[c, 0]
+        gap = disk_wall(pos, j, nodes, segments, pw[c, 1], half_thickness)[6]
         if gap < radii[j]:
             total += repulsive_force(1.0 - gap / radii[j], 1.0, radii[j], alpha) * gap
     return 0.5 * total / area
@@ -64,11 +61,8 @@ def contact_scale(pos, ratios, nodes, segments, half_thickness, pp, pw):
         r = np.sqrt((pos[j, 0] - pos[k, 0]) ** 2 + (pos[j, 1] - pos[k, 1]) ** 2)
         best = min(best, r / (ratios[j] + ratios[k]))
     for c in range(pw.shape[0]):
-        j, w = pw[c, 0], pw[c, 1]
-        a, b = segments[w, 0], segments[w, 1]
-        s, cx, cy = closest_point_on_segment(pos[j, 0], pos[j, 1], nodes[a, 0], nodes[a, 1],
-                                             nodes[b, 0], nodes[b, 1])
-        gap = np.sqrt((pos[j, 0] - cx) ** 2 + (pos[j, 1] - cy) ** 2) - half_thickness
+        j = pw[c, 0]
+        gap = disk_wall(pos, j, nodes, segments, pw[c, 1], half_thickness)[6]
         best = min(best, gap / ratios[j])
     return best
 
@@ -191,18 +185,14 @@ def _separate(pos, radii, nodes, segments, half_thickness, pp, pw, max_iter, nor
             normal[c, 1] = dy / r
             gap[c] = r - (radii[j] + radii[k])
         for c in range(n_pw):
-            j, w = pw[c, 0], pw[c, 1]
-            a, b = segments[w, 0], segments[w, 1]
-            s, cx, cy = closest_point_on_segment(x[j, 0], x[j, 1], nodes[a, 0], nodes[a, 1],
-                                                 nodes[b, 0], nodes[b, 1])
-            dx = x[j, 0] - cx
-            dy = x[j, 1] - cy
-            dist = np.sqrt(dx * dx + dy * dy)
+            j = pw[c, 0]
+            a, b, s, dx, dy, dist, wall_gap = disk_wall(x, j, nodes, segments, pw[c, 1],
+                                                        half_thickness)
             if dist == 0.0:
                 return False
             normal[n_pp + c, 0] = dx / dist
             normal[n_pp + c, 1] = dy / dist
-            gap[n_pp + c] = dist - half_thickness - radii[j]
+            gap[n_pp + c] = wall_gap - radii[j]
         for c in range(n_c):
             if gap[c] < 0.0:
                 active[c] = True
@@ -429,10 +419,7 @@ def _any_overlap(pos, radii, nodes, segments, half_thickness, pp, pw):
         if (pos[j, 0] - pos[k, 0]) ** 2 + (pos[j, 1] - pos[k, 1]) ** 2 < (radii[j] + radii[k]) ** 2:
             return True
     for c in range(pw.shape[0]):
-        j, w = pw[c, 0], pw[c, 1]
-        a, b = segments[w, 0], segments[w, 1]
-        s, cx, cy = closest_point_on_segment(pos[j, 0], pos[j, 1], nodes[a, 0], nodes[a, 1],
-                                             nodes[b, 0], nodes[b, 1])
-        if np.sqrt((pos[j, 0] - cx) ** 2 + (pos[j, 1] - cy) ** 2) - half_thickness < radii[j]:
+        j = pw[c, 0]
+        if disk_wall(pos, j, nodes, segments, pw[c, 1], half_thickness)[6] < radii[j]:
             return True
     return False

@@ -20,7 +20,7 @@ from numba import njit
 
 from multiscale._validate import finite_number, nonnegative_length
 from multiscale.dem.potentials import (
-    closest_point_on_segment,
+    disk_wall,
     repulsive_energy,
     repulsive_force,
 )
@@ -146,14 +146,7 @@ def accumulate(pos, radii, nodes, segments, half_thickness, pp, pw, eps_pp, eps_
             f_disk[k, 1] -= f * dy
     for c in range(pw.shape[0]):
         j, w = pw[c, 0], pw[c, 1]
-        a, b = segments[w, 0], segments[w, 1]
-        s, cx, cy = closest_point_on_segment(
-            pos[j, 0], pos[j, 1], nodes[a, 0], nodes[a, 1], nodes[b, 0], nodes[b, 1]
-        )
-        dx = pos[j, 0] - cx
-        dy = pos[j, 1] - cy
-        dist = np.sqrt(dx * dx + dy * dy)
-        gap = dist - half_thickness
+        a, b, s, dx, dy, dist, gap = disk_wall(pos, j, nodes, segments, w, half_thickness)
         if gap >= radii[j]:
             continue
         overlap = 1.0 - gap / radii[j]
@@ -193,14 +186,7 @@ def _pair_terms(pos, radii, nodes, segments, half_thickness, pp, pw, eps_pp, eps
             pp_out[c, 3] = dy / r
     for c in range(n_pw):
         j, w = pw[c, 0], pw[c, 1]
-        a, b = segments[w, 0], segments[w, 1]
-        s, cx, cy = closest_point_on_segment(
-            pos[j, 0], pos[j, 1], nodes[a, 0], nodes[a, 1], nodes[b, 0], nodes[b, 1]
-        )
-        dx = pos[j, 0] - cx
-        dy = pos[j, 1] - cy
-        dist = np.sqrt(dx * dx + dy * dy)
-        gap = dist - half_thickness
+        a, b, s, dx, dy, dist, gap = disk_wall(pos, j, nodes, segments, w, half_thickness)
         overlap = 1.0 - gap / radii[j]
         pw_out[c, 0] = overlap
         pw_out[c, 4] = gap

@@ -24,7 +24,7 @@ from numba import njit
 from multiscale.dem.contacts import Potential, Walls, _prepare, accumulate
 from multiscale.dem.fire import max_force
 from multiscale.dem.potentials import (
-    closest_point_on_segment,
+    disk_wall,
     repulsive_force,
     repulsive_stiffness,
 )
@@ -65,13 +65,7 @@ def hessian_kernel(pos, radii, nodes, segments, half_thickness, pp, pw, eps_pp, 
         _add_block(h, k, j, -1.0, stiff, t, nx, ny)
     for c in range(pw.shape[0]):
         j, w = pw[c, 0], pw[c, 1]
-        a, b = segments[w, 0], segments[w, 1]
-        s, cx, cy = closest_point_on_segment(pos[j, 0], pos[j, 1], nodes[a, 0], nodes[a, 1],
-                                             nodes[b, 0], nodes[b, 1])
-        dx = pos[j, 0] - cx
-        dy = pos[j, 1] - cy
-        dist = np.sqrt(dx * dx + dy * dy)
-        gap = dist - half_thickness
+        a, b, s, dx, dy, dist, gap = disk_wall(pos, j, nodes, segments, w, half_thickness)
         if gap >= radii[j] or dist == 0.0:
             continue
         xi = 1.0 - gap / radii[j]
@@ -102,11 +96,8 @@ def _overlap_mask(pos, radii, nodes, segments, half_thickness, pp, pw):
         d2 = (pos[j, 0] - pos[k, 0]) ** 2 + (pos[j, 1] - pos[k, 1]) ** 2
         mask[c] = d2 < (radii[j] + radii[k]) ** 2
     for c in range(pw.shape[0]):
-        j, w = pw[c, 0], pw[c, 1]
-        a, b = segments[w, 0], segments[w, 1]
-        s, cx, cy = closest_point_on_segment(pos[j, 0], pos[j, 1], nodes[a, 0], nodes[a, 1],
-                                             nodes[b, 0], nodes[b, 1])
-        gap = np.sqrt((pos[j, 0] - cx) ** 2 + (pos[j, 1] - cy) ** 2) - half_thickness
+        gap = disk_wall(pos, pw[c, 0], nodes, segments, pw[c, 1], half_thickness)[6]
+        j = pw[c, 0]
         mask[pp.shape[0] + c] = gap < radii[j]
     return mask
 

@@ -23,10 +23,12 @@ that the loops of :mod:`multiscale.dem.contacts` can inline them.
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 __all__ = [
     "closest_point_on_segment",
+    "disk_wall",
     "repulsive_energy",
     "repulsive_force",
     "repulsive_stiffness",
@@ -79,3 +81,20 @@ def closest_point_on_segment(px, py, ax, ay, bx, by):
     elif s > 1.0:
         s = 1.0
     return s, ax + s * ex, ay + s * ey
+
+
+@njit(cache=True)
+def disk_wall(pos, j, nodes, segments, w, half_thickness):
+    """Geometry of disk j against wall segment w.
+
+    Returns ``(a, b, s, dx, dy, dist, gap)``: the segment's nodes, the closest
+    point's parameter ``s`` (``c = a + s (b - a)``), the vector from it to the
+    centre, its length, and the gap to the wall's face (``dist - half_thickness``).
+    """
+    a, b = segments[w, 0], segments[w, 1]
+    s, cx, cy = closest_point_on_segment(pos[j, 0], pos[j, 1], nodes[a, 0], nodes[a, 1],
+                                         nodes[b, 0], nodes[b, 1])
+    dx = pos[j, 0] - cx
+    dy = pos[j, 1] - cy
+    dist = np.sqrt(dx * dx + dy * dy)
+    return a, b, s, dx, dy, dist, dist - half_thickness

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from multiscale._validate import integer_at_least, positive_length
+from multiscale._validate import dataclass_from_mapping, integer_at_least, positive_length
 from multiscale.calibration import PLA_POISSON, PLA_YOUNGS_MPA, Calibration
 from multiscale.errors import ConfigError, ParameterError
 from multiscale.fem.experiments import ContactSetup, contact_curve, hinge_bend, wall_pull
@@ -103,15 +103,7 @@ class CalibrationConfig:
         except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
             raise ConfigError(f"config file {str(path)!r} is not valid TOML: {exc}") from None
         data = data.get("calibration", data)
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ConfigError(f"config file {str(path)!r}: unknown key(s) {', '.join(unknown)}; "
-                              f"valid keys are {', '.join(sorted(known))}")
-        try:
-            return cls(**data)
-        except ParameterError as exc:
-            raise ConfigError(f"config file {str(path)!r}: {exc}") from None
+        return dataclass_from_mapping(cls, data, f"config file {str(path)!r}")
 
 
 @dataclass(frozen=True)

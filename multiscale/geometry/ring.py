@@ -13,12 +13,12 @@ counter-clockwise and is also the vertex order of its polygon.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from functools import cached_property
 
 import numpy as np
 
-from multiscale._validate import integer_at_least, positive_length
+from multiscale._validate import dataclass_from_mapping, integer_at_least, positive_length
 from multiscale.errors import GeometryError
 from multiscale.geometry.polygon import Cell, ConvexPolygon, polygon_area
 from multiscale.geometry.rigidity import rigidity_matrix, zero_mode_count
@@ -117,14 +117,7 @@ class Ring:
     @classmethod
     def from_mapping(cls, values: dict) -> Ring:
         """A ring from a mapping of parameter names to values; unknown names raise."""
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise GeometryError(
-                f"unknown ring parameter(s) {', '.join(map(repr, unknown))}; "
-                f"valid names are {', '.join(sorted(known))}"
-            )
-        return cls(**values)
+        return dataclass_from_mapping(cls, values, "ring", GeometryError, noun="ring parameter")
 
     def parameters(self) -> dict:
         """The constructor's parameters as a plain dict (for records and files)."""

@@ -145,3 +145,21 @@ def test_bounded_work_is_reported_and_never_kept_as_jammed():
     short = JammingParams(max_growth_steps=3)
     r = jam(CELL, 6, seed=1, params=short)
     assert not r.valid and r.reason == "max_growth_steps"
+
+
+def test_stored_enumeration_is_reproduced_trial_by_trial():
+    """The committed unique 7-disk packings: each one's first trial, rerun from its
+    seed, gives the same packing (positions to round-off)."""
+    from pathlib import Path
+
+    from multiscale.dem.packing import read_packings
+    from multiscale.dem.unique import same_configuration
+    from multiscale.geometry.symmetry import polygon_symmetries
+
+    path = Path(__file__).resolve().parents[2] / "studies" / "packings" / "N7" / "packings.json"
+    stored = read_packings(path)
+    symmetries = polygon_symmetries(CELL.centerline)
+    for p in stored[:3]:
+        r = jam(CELL, 7, seed=trial_seed(0, p.first_trial))
+        assert r.phi == pytest.approx(p.phi, rel=1e-12)
+        assert same_configuration(r.to_packing(), p, symmetries)
