@@ -9,6 +9,7 @@ window of every shear ramp, and G/B, all normalised by the particles' E
     title = "G/B vs P"
     seed = 1                          # master seed: imperfections and random fills
     imperfection_mm = 1e-3            # random displacement of the wall nodes at the start
+                                      # of the bulk ramp and of every shear ramp (seeded)
     force_tolerance_n = 1e-6
     [ring]                            # Ring parameters
     [stiffness]                       # calibration = "cal.json", or k_pp_n_per_mm, ...
@@ -20,12 +21,14 @@ window of every shear ramp, and G/B, all normalised by the particles' E
     max_pressure_mpa = 0.07           # cord: T_max = P_max R h
     steps = 50
     unload = true
+    stability = true                  # check every step for a negative curvature and leave it
     [shear]
     pressures_mpa = [0.005, 0.01, 0.02, 0.04, 0.06]
     max_force_n = 12.0
     steps = 12
     unload = true
     force_window_n = [2.0, 10.0]
+    stability = true
     [output]
     figures = ["bulk", "shear", "g_over_b"]
 
@@ -57,8 +60,8 @@ log = logging.getLogger(__name__)
 
 _TOP = {"title", "figure", "seed", "imperfection_mm", "force_tolerance_n", "ring", "stiffness",
         "configuration", "bulk", "shear", "output"}
-_BULK = {"load", "max_pressure_mpa", "steps", "unload"}
-_SHEAR = {"pressures_mpa", "max_force_n", "steps", "unload", "force_window_n"}
+_BULK = {"load", "max_pressure_mpa", "steps", "unload", "stability"}
+_SHEAR = {"pressures_mpa", "max_force_n", "steps", "unload", "force_window_n", "stability"}
 
 
 def _check_keys(table: dict, known: set, where: str):
@@ -134,7 +137,8 @@ class Study:
             raise ConfigError(f"{self.source} [stiffness]: {exc}") from None
 
     def bulk_settings(self) -> dict:
-        b = {"load": "cord", "max_pressure_mpa": 0.07, "steps": 50, "unload": True} | self.bulk
+        b = {"load": "cord", "max_pressure_mpa": 0.07, "steps": 50, "unload": True,
+             "stability": True} | self.bulk
         if b["load"] not in ("cord", "pressure"):
             raise ConfigError(f"{self.source} [bulk] load must be 'cord' or 'pressure', "
                               f"got {b['load']!r}")
@@ -142,7 +146,8 @@ class Study:
 
     def shear_settings(self) -> dict:
         return {"pressures_mpa": [0.005, 0.01, 0.02, 0.04, 0.06], "max_force_n": 12.0,
-                "steps": 12, "unload": True, "force_window_n": [2.0, 10.0]} | self.shear
+                "steps": 12, "unload": True, "force_window_n": [2.0, 10.0],
+                "stability": True} | self.shear
 
 
 def _key(*parts) -> str:
@@ -179,11 +184,21 @@ class StudyResult:
         return {"configurations": {c.name: [dict(r) for r in c.rows] for c in self.configurations}}
 
 
-def _imperfect_start(model: RingModel, amplitude: float, seed: int) -> np.ndarray:
-    x = model.initial_state()
-    rng = np.random.default_rng(np.random.SeedSequence([seed, 1]))
+def _perturbed(model: RingModel, x, amplitude: float, entropy: list) -> np.ndarray:
+    """``x`` with the wall nodes displaced by N(0, amplitude) (mm), seeded by ``entropy``.
+
+    Breaks the ring's symmetry so that FIRE can leave an unstable symmetric
+    equilibrium; the entropy (``[seed, 1]`` for the bulk ramp, ``[seed, 2, k]`` for
+    the shear ramp at the k-th pressure) is recorded in ``table.json``.
+    """
+    x = np.array(x, dtype=float)
+    rng = np.random.default_rng(np.random.SeedSequence(entropy))
     x[: model.n_nodes] += rng.normal(scale=amplitude, size=(model.n_nodes, 2))
     return x
+
+
+def _imperfect_start(model: RingModel, amplitude: float, seed: int) -> np.ndarray:
+    return _perturbed(model, model.initial_state(), amplitude, [seed, 1])
 
 
 def _cached_ramp(path: Path, key: str):
@@ -229,37 +244,48 @@ def run_configuration(study: Study, conf: Configuration, out: Path, progress: bo
         else:
             loads = bulk_loads(p_max, int(bulk["steps"]), bool(bulk["unload"]))
         ramp = quasi_static(model, loads, x0, kind="bulk", force_tolerance_n=tol,
-                            progress=progress, label=conf.name)
+                            progress=progress, label=conf.name,
+                            stability=bool(bulk["stability"]))
         _save_ramp(bulk_path, ramp, bkey)
     shear = study.shear_settings()
     shears = []
-    for p in shear["pressures_mpa"]:
-        skey = _key(base_key, bulk, shear, p)
+    seeds = {"bulk": [seed, 1], "shear": []}
+    for k, p in enumerate(shear["pressures_mpa"]):
+        entropy = [seed, 2, k]
+        seeds["shear"].append(entropy)
+        skey = _key(base_key, bulk, shear, p, entropy)
         path = directory / f"shear_{p:g}.json"
         s_ramp = _cached_ramp(path, skey)
         if s_ramp is None:
-            start = _pressurised_state(model, ramp, float(p), tol, conf.name)
+            start = _pressurised_state(model, ramp, float(p), tol, conf.name,
+                                       study.imperfection_mm, entropy)
             setup = ShearSetup.at(model, start)
             loads = shear_loads(float(p), float(shear["max_force_n"]), int(shear["steps"]),
                                 bool(shear["unload"]))
             s_ramp = quasi_static(model, loads, start, shear=setup, kind="shear",
                                   force_tolerance_n=tol, progress=progress,
-                                  label=f"{conf.name} P={p:g}")
+                                  label=f"{conf.name} P={p:g}",
+                                  stability=bool(shear["stability"]))
             _save_ramp(path, s_ramp, skey)
         shears.append(s_ramp)
     rows = analyse_configuration(study, model, ramp, shears)
     write_json_atomic(directory / "table.json", {"name": conf.name, "rows": list(rows),
-                                                 "model": model.describe(), "seed": seed})
+                                                 "model": model.describe(), "seed": seed,
+                                                 "perturbation_mm": study.imperfection_mm,
+                                                 "perturbation_entropy": seeds})
     return ConfigurationResult(conf.name, model, ramp, tuple(shears), rows, directory)
 
 
-def _pressurised_state(model: RingModel, bulk: Ramp, pressure: float, tol: float, label: str):
-    """The state at ``pressure`` on the loading branch of the bulk ramp (relaxed at exactly P)."""
+def _pressurised_state(model: RingModel, bulk: Ramp, pressure: float, tol: float, label: str,
+                       amplitude: float = 0.0, entropy=(0,)):
+    """The state at ``pressure`` on the loading branch of the bulk ramp, perturbed
+    (:func:`_perturbed`) and relaxed at exactly P."""
     p = bulk.column("pressure_equivalent_mpa")
     top = int(np.argmax(p))
     branch = p[: top + 1]
     i = int(np.argmin(np.abs(branch - pressure)))
-    res = model.relax(bulk.states[i], _pressure_load(model, pressure), tol,
+    start = _perturbed(model, bulk.states[i], amplitude, list(entropy))
+    res = model.relax(start, _pressure_load(model, pressure), tol,
                       where=f"{label}: pressure {pressure:g} MPa before shear")
     return res.x
 

@@ -1,16 +1,21 @@
-"""Measurements of a study's ramps and its outputs: CSV, PNG, VTU, ``summary.md``.
+r"""Measurements of a study's ramps and its outputs: CSV, PNG, VTU, ``summary.md``.
 
 Uses :mod:`multiscale.measure` for the area strain, the local-slope B, the
 ellipse fit, the shear strain and stress, the G fit in a force window and the
 compression/rearrangement split.
 
-Shear strain: the paper's :math:`\\gamma = (a - b)/(\\sqrt2 r)` assumes a
-circular cavity when the shear starts. After a bulk ramp the cavity is often
-already slightly elliptical (the ring buckles), so the strain of a shear step
-is measured from the change of the fitted ellipse since the start of the shear:
-with :math:`M = Q\\,\\mathrm{diag}(a, b)\\,Q^T` the ellipse's shape tensor,
-:math:`\\gamma = (\\lambda_1 - \\lambda_2)(M - M_0)/(\\sqrt2 r)`, which is the
-paper's formula when :math:`M_0 = r I`.
+Shear strain: the paper's :math:`\gamma = (a - b)/(\sqrt2 r)` assumes a
+circular cavity when the shear starts. After a bulk ramp the cavity is already
+slightly elliptical, and under the tangential force the whole ring turns by
+tens of degrees about its fixed cell, so the change of the fitted ellipse mixes
+the turn of the initial ellipticity into the strain (it fell while the force
+rose, and G came out negative). The strain is instead that of the affine map
+fitted from the cavity nodes at the start of the shear to the current ones
+(:func:`multiscale.measure.signed_shear_strain`): :math:`\mathrm{dev}(U - I)`
+with :math:`U` the right stretch, along the direction of the first sheared
+step. For a circular start its norm is the paper's formula exactly; it is blind
+to the ring's rigid turn (reported as ``ring_rotation_deg``) and it goes down
+when the cavity shears back, so a reversal shows instead of hiding in ``|.|``.
 """
 
 from __future__ import annotations
@@ -23,12 +28,15 @@ import numpy as np
 
 from multiscale.errors import MultiscaleError
 from multiscale.measure import (
+    affine_fit,
+    affine_shear_strain,
     area_strain,
     bulk_modulus,
     compression_fraction,
     fit_ellipse,
     shear_modulus,
     shear_stress,
+    signed_shear_strain,
 )
 
 __all__ = ["analyse_configuration", "bulk_curve", "shear_curve", "trends", "write_outputs"]
@@ -65,30 +73,40 @@ def bulk_curve(model, ramp, a0=None) -> dict:
             "dissipated_nmm": ramp.column("dissipated_nmm")}
 
 
-def _shape_tensor(fit):
-    c, s = math.cos(fit.angle), math.sin(fit.angle)
-    q = np.array([[c, -s], [s, c]])
-    return q @ np.diag([fit.semi_major, fit.semi_minor]) @ q.T
+def ring_rotation_deg(model, ramp) -> np.ndarray:
+    """Rigid turn of the ring (all wall nodes) since the start of ``ramp``, degrees."""
+    nodes = np.asarray(ramp.states)[:, : model.n_nodes]
+    out = []
+    for x in nodes:
+        f, _ = affine_fit(nodes[0], x)
+        u, _, vt = np.linalg.svd(f)
+        r = u @ vt
+        out.append(math.degrees(math.atan2(r[1, 0], r[0, 0])))
+    return np.array(out)
 
 
-def shear_curve(model, ramp, r0: float) -> dict:
-    """Force, stress, ellipse and strain along a shear ramp (arrays)."""
+def shear_curve(model, ramp) -> dict:
+    """Force, stress, strain (signed affine, and its norm), ellipse and turn along a shear ramp.
+
+    ``strain`` is :func:`multiscale.measure.signed_shear_strain` of the cavity nodes
+    against the first state of the ramp (see the module docstring); ``a_mm``, ``b_mm``
+    are the fitted ellipse's semi-axes, kept for comparison with the paper's formula.
+    """
     n = model.ring.n_cells
-    fits = [fit_ellipse(x[:n]) for x in ramp.states]
-    m0 = _shape_tensor(fits[0])
-    strain = []
-    for fit in fits:
-        ev = np.linalg.eigvalsh(_shape_tensor(fit) - m0)
-        strain.append((ev[1] - ev[0]) / (math.sqrt(2.0) * r0))
+    cavity = np.asarray(ramp.states)[:, :n]
+    fits = [fit_ellipse(x) for x in cavity]
+    strain, _ = signed_shear_strain(cavity)
     force = ramp.column("shear_force_n")
     top = int(np.argmax(force))
     up = np.zeros(len(force), dtype=bool)
     up[: top + 1] = True
     return {"force_n": force, "stress_mpa": shear_stress(force, model.ring.outer_radius,
                                                           model.ring.height),
-            "strain": np.array(strain), "a_mm": np.array([f.semi_major for f in fits]),
+            "strain": strain, "strain_norm": affine_shear_strain(cavity),
+            "a_mm": np.array([f.semi_major for f in fits]),
             "b_mm": np.array([f.semi_minor for f in fits]),
-            "ellipse_rms_mm": np.array([f.rms_residual for f in fits]), "up": up,
+            "ellipse_rms_mm": np.array([f.rms_residual for f in fits]),
+            "ring_rotation_deg": ring_rotation_deg(model, ramp), "up": up,
             "rearranged": ramp.column("rearranged"),
             "dissipated_nmm": ramp.column("dissipated_nmm")}
 
@@ -97,7 +115,6 @@ def analyse_configuration(study, model, bulk, shears) -> tuple:
     """One row per shear pressure: P, B, G, G/B (MPa and over E)."""
     e = model.stiffness.youngs_modulus_mpa
     bc = bulk_curve(model, bulk)
-    r0 = math.sqrt(bulk.steps[0].cavity_area_mm2 / math.pi)
     window = study.shear_settings()["force_window_n"]
     rows = []
     up = np.flatnonzero(bc["up"])
@@ -105,7 +122,7 @@ def analyse_configuration(study, model, bulk, shears) -> tuple:
         p = ramp.steps[0].pressure_mpa
         i = up[int(np.argmin(np.abs(bc["pressure_mpa"][up] - p)))]
         b = float(bc["B_mpa"][i])
-        sc = shear_curve(model, ramp, r0)
+        sc = shear_curve(model, ramp)
         sel = sc["up"]
         try:
             fit = shear_modulus(sc["force_n"][sel], sc["strain"][sel], sc["stress_mpa"][sel],
@@ -116,6 +133,7 @@ def analyse_configuration(study, model, bulk, shears) -> tuple:
         rows.append({"pressure_mpa": p, "pressure_over_E": p / e, "B_mpa": b, "B_over_E": b / e,
                      "G_mpa": g, "G_over_E": g / e, "G_over_B": g / b if b else float("nan"),
                      "G_fit_r2": r2, "G_fit_points": npts,
+                     "ring_rotation_deg": float(sc["ring_rotation_deg"][sel][-1]),
                      "shear_rearrangements": int(np.sum(ramp.column("rearranged")[1:]))})
     return tuple(rows)
 
@@ -186,16 +204,16 @@ def write_outputs(result) -> list[Path]:
             "area_strain": bc["area_strain"], "B_over_E": bc["B_mpa"] / e,
             "loading": bc["up"], "rearranged": bc["rearranged"],
             "dissipated_nmm": bc["dissipated_nmm"]}))
-        r0 = math.sqrt(conf.bulk.steps[0].cavity_area_mm2 / math.pi)
         shear_curves = []
         for ramp in conf.shears:
-            sc = shear_curve(model, ramp, r0)
+            sc = shear_curve(model, ramp)
             p = ramp.steps[0].pressure_mpa
             shear_curves.append((p, sc))
             files.append(_write_csv(d / f"shear_{p:g}.csv", {
                 "force_n": sc["force_n"], "stress_mpa": sc["stress_mpa"],
-                "strain": sc["strain"], "a_mm": sc["a_mm"], "b_mm": sc["b_mm"],
-                "ellipse_rms_mm": sc["ellipse_rms_mm"], "loading": sc["up"],
+                "strain": sc["strain"], "strain_norm": sc["strain_norm"],
+                "a_mm": sc["a_mm"], "b_mm": sc["b_mm"], "ellipse_rms_mm": sc["ellipse_rms_mm"],
+                "ring_rotation_deg": sc["ring_rotation_deg"], "loading": sc["up"],
                 "rearranged": sc["rearranged"], "dissipated_nmm": sc["dissipated_nmm"]}))
             top = int(np.argmax(sc["force_n"]))
             files.append(write_state_vtu(d / f"shear_{p:g}_max_force.vtu", model,
@@ -287,7 +305,8 @@ def _summary(result, curves) -> Path:
              f"Computed in {result.seconds:.1f} s. Pressures and moduli over the particles' "
              "Young's modulus E; B is the local slope dP/d(area strain) on the loading "
              "branch at the pressure of each shear ramp; G the slope of F/(2Rh) against the "
-             "ellipse strain between the force window's limits.", "",
+             "cavity's affine shear strain (signed; for a circular start the paper's "
+             "(a - b)/(sqrt 2 r)) between the force window's limits.", "",
              "| configuration | P/E | B/E | G/E | G/B |", "|---|---|---|---|---|"]
     for conf in result.configurations:
         for r in conf.rows:

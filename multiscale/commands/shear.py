@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 
 __all__ = ["register"]
 
@@ -27,7 +26,7 @@ def _run(args) -> int:
                         force_tolerance_n=args.tolerance, progress=args.progress)
     if args.out:
         ramp.to_json(args.out)
-    sc = shear_curve(model, ramp, math.sqrt(pre.steps[0].cavity_area_mm2 / math.pi))
+    sc = shear_curve(model, ramp)
     up = sc["up"]
     e = model.stiffness.youngs_modulus_mpa
     try:

@@ -253,21 +253,41 @@ def _network(model: RingModel, x, threshold: float) -> frozenset:
 #: Largest push (mm) along an unstable mode, and how many pushes a step may take.
 ESCAPE_AMPLITUDE_MM = 0.05
 MAX_ESCAPES = 10
+#: Finite-difference step of the stability check's Hessian (mm). Contacts make the
+#: potential only piecewise smooth; steps of 1e-6-1e-8 mm gave step-dependent negative
+#: eigenvalues of tens of N/mm at converged shear states, 1e-9 mm none.
+STABILITY_STEP_MM = 1e-9
+#: Length (mm) of the energy probe that confirms a negative curvature.
+PROBE_MM = 1e-3
 
 
-def _unstable_mode(model: RingModel, x, kl, threshold: float = 1e-3):
-    """A displacement along the most negative curvature of the potential at ``x``, or None.
+def _unstable_mode(model: RingModel, x, kl, threshold: float = 1e-2):
+    """A displacement along a negative curvature of the potential at ``x``, or None.
 
-    ``threshold`` (N/mm) separates a negative eigenvalue from the finite-difference
-    noise around the zero modes.
+    The lowest eigenpair of the Hessian over the free coordinates (fixed nodes
+    excluded: their rows carry no force) at ``STABILITY_STEP_MM``; a candidate with
+    eigenvalue below ``-threshold`` (N/mm) is confirmed by the energy itself, the
+    second difference along the mode over ``PROBE_MM``, so that finite-difference
+    noise at contacts cannot push a stable state. The push goes to the lower side.
     """
-    h = model.stiffness_matrix(x, kl)
-    w, v = np.linalg.eigh(h)
+    from scipy.linalg import eigh
+
+    free = np.ones(len(x), dtype=bool)
+    free[np.asarray(kl.fixed, dtype=np.int64)] = False
+    dofs = np.flatnonzero(np.repeat(free, 2))
+    h = model.stiffness_matrix(x, kl, step_mm=STABILITY_STEP_MM, dofs=dofs)
+    w, v = eigh(h, subset_by_index=[0, 0])
     if w[0] >= -threshold:
         return None
-    mode = v[:, 0].reshape(-1, 2)
-    mode *= ESCAPE_AMPLITUDE_MM / np.abs(mode).max()
-    return mode
+    mode = np.zeros(x.size)
+    mode[dofs] = v[:, 0]
+    mode = mode.reshape(-1, 2) / np.abs(v[:, 0]).max()
+    e0 = model.energy_and_forces(x, kl)[0]
+    ep = model.energy_and_forces(x + PROBE_MM * mode, kl)[0]
+    em = model.energy_and_forces(x - PROBE_MM * mode, kl)[0]
+    if (ep + em - 2.0 * e0) / PROBE_MM**2 >= -threshold:
+        return None
+    return ESCAPE_AMPLITUDE_MM * (mode if ep < em else -mode)
 
 
 def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearSetup | None = None,
@@ -297,8 +317,12 @@ def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearS
         After each converged step, test the Hessian of the total potential
         (:meth:`RingModel.stiffness_matrix`) for a negative curvature; if there is
         one the state is an unstable equilibrium (a symmetric ring beyond its
-        buckling load): push it along that mode and minimise again. Off by
-        default: the dense Hessian costs O(n^3) per step.
+        buckling load): push it along that mode and minimise again
+        (:func:`_unstable_mode`). Off here, on in the studies (``stability = true``):
+        about 0.04 s a step for the 7-particle ring (352 coordinates: 700 force
+        evaluations and one eigenpair), up to seconds when other processes compete
+        for the BLAS threads. Of 79 converged states of the 7-particle main job
+        checked, one was unstable: the ring pressurised at 0.02 MPa before shear.
 
     Raises
     ------

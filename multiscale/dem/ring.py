@@ -487,24 +487,27 @@ class RingModel:
         u = kern.ring_energy_forces(x, *self._args(load), f, parts)
         return float(u), parts, f
 
-    def stiffness_matrix(self, x, load: KernelLoad = KernelLoad(), step_mm: float = 1e-6):
-        """The Hessian of the total potential, (2(N+D), 2(N+D)), by central differences.
+    def stiffness_matrix(self, x, load: KernelLoad = KernelLoad(), step_mm: float = 1e-6,
+                         dofs=None):
+        """The Hessian of the total potential by central differences of the compiled forces.
 
-        Of the compiled forces (exact up to O(step^2) where the energy is smooth);
-        symmetrised.
+        Exact up to O(step^2) where the energy is smooth; symmetrised. ``dofs``: the
+        flat coordinates (``2 * point + axis``) to keep, e.g. the free ones of a shear
+        ramp (the rows of fixed nodes carry no force, so their columns are meaningless);
+        default all. Returns ``(len(dofs), len(dofs))``, N/mm.
         """
         x = np.ascontiguousarray(x, dtype=float).reshape(-1, 2)
-        n = x.size
-        h = np.zeros((n, n))
         flat = x.reshape(-1)
-        for i in range(n):
+        keep = np.arange(flat.size) if dofs is None else np.asarray(dofs, dtype=np.int64)
+        h = np.zeros((len(keep), len(keep)))
+        for col, i in enumerate(keep):
             xp = flat.copy()
             xm = flat.copy()
             xp[i] += step_mm
             xm[i] -= step_mm
-            fp = self.energy_and_forces(xp, load)[2].reshape(-1)
-            fm = self.energy_and_forces(xm, load)[2].reshape(-1)
-            h[:, i] = -(fp - fm) / (2.0 * step_mm)
+            fp = self.energy_and_forces(xp, load)[2].reshape(-1)[keep]
+            fm = self.energy_and_forces(xm, load)[2].reshape(-1)[keep]
+            h[:, col] = -(fp - fm) / (2.0 * step_mm)
         return 0.5 * (h + h.T)
 
     # ----------------------------------------------------------- minimising

@@ -4,6 +4,13 @@ Pure numpy/scipy functions of positions, forces and contact networks (DESIGN.md
 section 4); they know nothing of how the ramps were computed. Units: mm, N, MPa.
 """
 
+from multiscale.measure.affine import (
+    affine_fit,
+    affine_shear_strain,
+    deviatoric_strain,
+    right_stretch,
+    signed_shear_strain,
+)
 from multiscale.measure.area import area_strain, cavity_area
 from multiscale.measure.ellipse import EllipseFit, fit_ellipse
 from multiscale.measure.moduli import (
@@ -35,9 +42,12 @@ __all__ = [
     "Rearrangement",
     "ShearModulusFit",
     "StrainSplit",
+    "affine_fit",
+    "affine_shear_strain",
     "area_strain",
     "bulk_modulus",
     "cavity_area",
+    "deviatoric_strain",
     "compression_fraction",
     "find_rearrangements",
     "fit_ellipse",
@@ -46,8 +56,10 @@ __all__ = [
     "mean_compression_fraction",
     "network_of",
     "normalised",
+    "right_stretch",
     "shear_modulus",
     "shear_strain",
     "shear_stress",
+    "signed_shear_strain",
     "split_strain",
 ]

@@ -200,3 +200,22 @@ def test_shear_modulus_of_one_cell_is_linear_in_pressure_at_a_fixed_network():
     change = abs(shear.slope) * np.ptp(shear.pressures) / abs(shear.intercept)
     assert change > 10 * shear.max_residual
     assert shear.slope < 0.0  # this packing: G falls with P, as in periodic packings
+
+
+def test_the_stability_check_ignores_fixed_nodes_and_finite_difference_noise():
+    """A stable state with the shear's two fixed nodes: the full finite-difference Hessian
+    has large negative eigenvalues (the fixed rows carry no force, the symmetrised matrix is
+    meaningless there), the check on the free coordinates finds none; a stable pressurised
+    ring is not pushed."""
+    from multiscale.dem.loads import _unstable_mode
+
+    ring = Ring(n_cells=8, outer_segments=2)
+    model = RingModel.build(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=10.0))
+    x = model.initial_state()
+    setup = ShearSetup.at(model, x)
+    kl = kernel_load(model, Load(), setup)
+    assert np.linalg.eigvalsh(model.stiffness_matrix(x, kl))[0] < -10.0
+    assert _unstable_mode(model, x, kl) is None
+    hinged = RingModel.build(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=100.0))
+    ramp = quasi_static(hinged, [Load(pressure_mpa=1e-3)], stability=True)
+    assert ramp.steps[0].instabilities == 0
