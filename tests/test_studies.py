@@ -55,6 +55,18 @@ def test_reduced_study_writes_everything_and_round_trips(tmp_path):
     assert [r["pressure_mpa"] for r in table["rows"]] == [0.01, 0.02]
     summary = (tmp_path / "summary.md").read_text()
     assert "| one 45 mm disk |" in summary and "Trends" in summary
+    assert table["perturbation_entropy"]["shear"] == [[0, 2, 0], [0, 2, 1]]
+    # sign conventions: the loaded segment moves along the dead force at every loading
+    # step (positive work of the force), and the signed strain of the first sheared step
+    # is its norm (positive) by construction
+    for p in (0.01, 0.02):
+        ramp = next(r for r in conf.shears if r.steps[0].pressure_mpa == p)
+        top = int(np.argmax(ramp.column("shear_force_n")))
+        assert np.all(np.diff(ramp.column("shear_displacement_mm")[: top + 1]) > 0)
+        curve = read_csv(d / f"shear_{p:g}.csv")
+        assert curve["strain"][1] > 0 and curve["strain"][1] == pytest.approx(
+            curve["strain_norm"][1], rel=1e-12)
+        assert np.all(np.abs(curve["strain"]) <= curve["strain_norm"] + 1e-15)
 
 
 def test_a_second_run_resumes_from_the_saved_ramps(tmp_path):
