@@ -201,7 +201,8 @@ def _pair_terms(pos, radii, nodes, segments, half_thickness, pp, pw, eps_pp, eps
 
 
 # -------------------------------------------------------------------- wrappers
-def _prepare(positions, radii, walls, pp_pairs, pw_pairs):
+def prepare_system(positions, radii, walls, pp_pairs, pw_pairs):
+    """Contiguous arrays for the kernels; all candidate pairs where none are given."""
     positions = np.ascontiguousarray(positions, dtype=float).reshape(-1, 2)
     radii = np.ascontiguousarray(radii, dtype=float).reshape(-1)
     if len(radii) != len(positions):
@@ -251,7 +252,7 @@ def energy_and_forces(positions, radii, walls: Walls | None, potential: Potentia
     pw_pairs : (Q, 2) int array, optional
         Candidate (disk, segment) pairs; all by default.
     """
-    positions, radii, walls, pp, pw = _prepare(positions, radii, walls, pp_pairs, pw_pairs)
+    positions, radii, walls, pp, pw = prepare_system(positions, radii, walls, pp_pairs, pw_pairs)
     f_disk = np.zeros_like(positions)
     f_node = np.zeros_like(walls.nodes)
     u = accumulate(positions, radii, walls.nodes, walls.segments, 0.5 * walls.thickness, pp, pw,
@@ -314,7 +315,7 @@ class Contacts:
 def contacts(positions, radii, walls: Walls | None, potential: Potential,
              pp_pairs=None, pw_pairs=None) -> Contacts:
     """List the overlapping pairs with their overlaps, forces and geometry."""
-    positions, radii, walls, pp, pw = _prepare(positions, radii, walls, pp_pairs, pw_pairs)
+    positions, radii, walls, pp, pw = prepare_system(positions, radii, walls, pp_pairs, pw_pairs)
     pp_out, pw_out = _pair_terms(positions, radii, walls.nodes, walls.segments,
                                  0.5 * walls.thickness, pp, pw, potential.eps_pp,
                                  potential.eps_pb, potential.alpha)

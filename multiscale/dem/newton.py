@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from multiscale.dem.contacts import Potential, Walls, _prepare, accumulate
+from multiscale.dem.contacts import Potential, Walls, accumulate, prepare_system
 from multiscale.dem.fire import max_force
 from multiscale.dem.potentials import (
     disk_wall,
@@ -83,7 +83,7 @@ def hessian(positions, radii, walls: Walls | None, potential: Potential, pp_pair
 
     Rows and columns are ordered ``x0, y0, x1, y1, ...``; walls are fixed.
     """
-    pos, radii, walls, pp, pw = _prepare(positions, radii, walls, pp_pairs, pw_pairs)
+    pos, radii, walls, pp, pw = prepare_system(positions, radii, walls, pp_pairs, pw_pairs)
     return hessian_kernel(pos, radii, walls.nodes, walls.segments, 0.5 * walls.thickness, pp,
                           pw, potential.eps_pp, potential.eps_pb, potential.alpha)
 

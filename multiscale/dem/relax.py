@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 
 from multiscale._validate import finite_number, integer_at_least
-from multiscale.dem.contacts import Potential, Walls, _prepare, accumulate
+from multiscale.dem.contacts import Potential, Walls, accumulate, prepare_system
 from multiscale.dem.fire import FireParams, MinimizeResult, fire_update, max_force
 from multiscale.errors import ParameterError
 
@@ -88,7 +88,7 @@ def relax_disks(positions, radii, walls: Walls | None, potential: Potential,
     if tol <= 0.0:
         raise ParameterError(f"force_tolerance must be > 0, got {tol!r}")
     max_steps = integer_at_least("max_steps", max_steps, 0)
-    pos, radii, walls, pp, pw = _prepare(positions, radii, walls, pp_pairs, pw_pairs)
+    pos, radii, walls, pp, pw = prepare_system(positions, radii, walls, pp_pairs, pw_pairs)
     pos = pos.copy()
     dt = params.dt * natural_time_step(radii, potential)
     forces = np.zeros_like(pos)
