@@ -300,6 +300,46 @@ def _word(slope, falls="falls", rises="rises"):
     return falls if slope < 0 else rises
 
 
+#: G counts as "nearly constant" when (max - min)/mean over the pressures is below this.
+NEARLY_CONSTANT_SPREAD = 0.25
+
+
+def verdict(configurations) -> list[str]:
+    """Markdown lines: for each of the paper's four trends, where this model shows it."""
+    names, t, fits = [], [], []
+    for conf in configurations:
+        names.append(conf.name)
+        t.append(trends(conf.rows))
+        fits += [(r["G_over_E"], r.get("G_fit_r2", float("nan"))) for r in conf.rows]
+
+    def which(test):
+        yes = [n for n, tr in zip(names, t, strict=True) if test(tr)]
+        no = [n for n, tr in zip(names, t, strict=True) if not test(tr)]
+        return (f"{len(yes)} of {len(names)} configurations"
+                + (f" (yes: {', '.join(yes)}" if yes else " (")
+                + (f"; no: {', '.join(no)})" if no else ")"))
+
+    g = np.array([f[0] for f in fits], dtype=float)
+    r2 = np.array([f[1] for f in fits], dtype=float)
+    lines = [f"- G falls with P: {which(lambda tr: tr['G_slope'] < 0)}.",
+             f"- B mostly rises with P (more than half the steps between pressures): "
+             f"{which(lambda tr: tr['B_rises_fraction'] > 0.5)}.",
+             f"- G/B falls with P for every configuration: "
+             f"{which(lambda tr: tr['GB_slope'] < 0)}."]
+    single = [(c.name, tr) for c, tr in zip(configurations, t, strict=True)
+              if c.model.fill.kind == "single" and c.model.fill.diameter_mm == 45.0]
+    if single:
+        n, tr = single[0]
+        lines.append(f"- G nearly constant for the 45 mm single disk ((max - min)/mean < "
+                     f"{NEARLY_CONSTANT_SPREAD:g}): spread {tr['G_relative_spread']:.2f}, "
+                     f"{'yes' if tr['G_relative_spread'] < NEARLY_CONSTANT_SPREAD else 'no'}.")
+    if len(g):
+        lines.append(f"- Quality of the G fits: {int(np.sum(g < 0))} of {len(g)} negative; "
+                     f"median R^2 {np.nanmedian(r2):.2f} (range {np.nanmin(r2):.2f}-"
+                     f"{np.nanmax(r2):.2f}).")
+    return lines
+
+
 def _summary(result, curves) -> Path:
     lines = [f"# {result.study.title}", "",
              f"Computed in {result.seconds:.1f} s. Pressures and moduli over the particles' "
@@ -323,6 +363,7 @@ def _summary(result, curves) -> Path:
                      f"{_word(t['B_slope'])} ({t['B_rises_fraction']:.0%}) | "
                      f"{_word(t['GB_slope'])} (slope {t['GB_slope']:.3g}) | "
                      f"{t['G_relative_spread']:.2f} |")
+    lines += ["", "## Verdict on the paper's four trends", ""] + verdict(result.configurations)
     lines += ["", "Files: `bulk.png`, `shear.png`, `g_over_b.png`; per configuration "
               "`bulk.csv`, `shear_P.csv`, `table.csv`, ramps as JSON, VTU states "
               "(`start.vtu`, `bulk_max_load.vtu`, `shear_P_max_force.vtu`).", ""]

@@ -55,6 +55,8 @@ def test_reduced_study_writes_everything_and_round_trips(tmp_path):
     assert [r["pressure_mpa"] for r in table["rows"]] == [0.01, 0.02]
     summary = (tmp_path / "summary.md").read_text()
     assert "| one 45 mm disk |" in summary and "Trends" in summary
+    assert "Verdict on the paper's four trends" in summary
+    assert "G nearly constant for the 45 mm single disk" in summary
     assert table["perturbation_entropy"]["shear"] == [[0, 2, 0], [0, 2, 1]]
     # sign conventions: the loaded segment moves along the dead force at every loading
     # step (positive work of the force), and the signed strain of the first sheared step
