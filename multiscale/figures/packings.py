@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import matplotlib
@@ -18,8 +19,24 @@ from multiscale.geometry import Cell  # noqa: E402
 __all__ = ["draw_packing", "gallery"]
 
 
+def _upright(packing: Packing) -> Packing:
+    """A ring cell turned so that the ring's centre is below it (outer wall on top)."""
+    cell = Cell.from_vertices(packing.cell_vertices_mm)
+    centroid = cell.centerline.centroid
+    if cell.centerline.contains(np.zeros((1, 2)))[0]:
+        return packing  # the origin is inside: not a ring cell, draw as given
+    t = np.pi / 2 - np.arctan2(centroid[1], centroid[0])
+    rot = np.array([[np.cos(t), -np.sin(t)], [np.sin(t), np.cos(t)]])
+    return replace(packing, positions_mm=packing.positions_mm @ rot.T,
+                   cell_vertices_mm=packing.cell_vertices_mm @ rot.T)
+
+
 def draw_packing(ax, packing: Packing, highlight: bool = False) -> None:
-    """Draw one packing: walls (with thickness), disks, contact lines, phi and count."""
+    """Draw one packing: walls (with thickness), disks, contact lines, phi and count.
+
+    A ring cell is drawn upright, its outer wall on top, as in the paper's Fig. 1b.
+    """
+    packing = _upright(packing)
     cell = Cell.from_vertices(packing.cell_vertices_mm, packing.wall_thickness_mm)
     outline = cell.centerline.vertices
     width = max(packing.wall_thickness_mm, 0.3)
