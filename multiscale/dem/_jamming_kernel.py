@@ -22,6 +22,9 @@ PRESSURE_JUMP = 2
 MAX_GROWTH = 3
 STATUS_NAMES = ("jammed", "no_convergence", "pressure_jump", "max_growth_steps")
 
+# outcomes of an exact separation
+FAILED, UNTOUCHED, MOVED = 0, 1, 2
+
 # largest displacement of a disk in one exact separation, in units of its radius
 MAX_SEPARATION = 0.1
 
@@ -146,7 +149,7 @@ def separate(pos, radii, nodes, segments, half_thickness, pp, pw, max_iter):
     n_pp, n_pw = pp.shape[0], pw.shape[0]
     n_c = n_pp + n_pw
     ws = _workspace(n, n_c)
-    return _separate(pos, radii, nodes, segments, half_thickness, pp, pw, max_iter, ws[0],
+    return FAILED != _separate(pos, radii, nodes, segments, half_thickness, pp, pw, max_iter, ws[0],
                      ws[1], ws[2], ws[3], ws[4], ws[5], ws[6], ws[7], ws[8], ws[9], ws[10])
 
 
@@ -172,24 +175,30 @@ def _separate(pos, radii, nodes, segments, half_thickness, pp, pw, max_iter, nor
         second[n_pp + c] = -1
     active[:] = False
     x[:] = pos
+    moved = False
     for _ in range(max_iter):
         any_overlap = False
         for c in range(n_pp):
             j, k = first[c], second[c]
             dx = x[j, 0] - x[k, 0]
             dy = x[j, 1] - x[k, 1]
-            r = np.sqrt(dx * dx + dy * dy)
+            r2 = dx * dx + dy * dy
+            sigma = radii[j] + radii[k]
+            if not active[c] and r2 >= sigma * sigma:
+                gap[c] = 1.0  # apart and not constrained: only the sign matters
+                continue
+            r = np.sqrt(r2)
             if r == 0.0:
-                return False
+                return FAILED
             normal[c, 0] = dx / r
             normal[c, 1] = dy / r
-            gap[c] = r - (radii[j] + radii[k])
+            gap[c] = r - sigma
         for c in range(n_pw):
             j = pw[c, 0]
             a, b, s, dx, dy, dist, wall_gap = disk_wall(x, j, nodes, segments, pw[c, 1],
                                                         half_thickness)
             if dist == 0.0:
-                return False
+                return FAILED
             normal[n_pp + c, 0] = dx / dist
             normal[n_pp + c, 1] = dy / dist
             gap[n_pp + c] = wall_gap - radii[j]
@@ -199,7 +208,7 @@ def _separate(pos, radii, nodes, segments, half_thickness, pp, pw, max_iter, nor
                 any_overlap = True
         if not any_overlap:
             pos[:] = x
-            return True
+            return MOVED if moved else UNTOUCHED
         settled = False
         m = 0
         for _ in range(n_c + 1):
@@ -209,7 +218,7 @@ def _separate(pos, radii, nodes, segments, half_thickness, pp, pw, max_iter, nor
                     idx[m] = c
                     m += 1
             if m > 2 * n:
-                return False  # more contacts than degrees of freedom: jammed
+                return FAILED  # more contacts than degrees of freedom: jammed
             # Gram matrix of the constraint rows: rows share a disk or not
             for p in range(m):
                 cp = idx[p]
@@ -230,7 +239,7 @@ def _separate(pos, radii, nodes, segments, half_thickness, pp, pw, max_iter, nor
                     g[q, p] = val
                 rhs[p] = -gap[cp]
             if not _cholesky_solve(g, rhs, m, chol, y):
-                return False  # dependent contacts: a rigid cluster
+                return FAILED  # dependent contacts: a rigid cluster
             worst = -1
             for p in range(m):
                 if y[p] < 0.0 and (worst < 0 or y[p] < y[worst]):
@@ -240,7 +249,7 @@ def _separate(pos, radii, nodes, segments, half_thickness, pp, pw, max_iter, nor
                 break
             active[idx[worst]] = False  # this contact would pull: let it open
         if not settled:
-            return False
+            return FAILED
         # a hair beyond contact, so that round-off cannot leave an overlap
         step = rhs  # reuse: the displacement of each disk, flattened
         step[:] = 0.0
@@ -257,11 +266,12 @@ def _separate(pos, radii, nodes, segments, half_thickness, pp, pw, max_iter, nor
         # one means a nearly rigid cluster: leave it to the minimiser
         for i in range(n):
             if step[2 * i] ** 2 + step[2 * i + 1] ** 2 > (MAX_SEPARATION * radii[i]) ** 2:
-                return False
+                return FAILED
         for i in range(n):
             x[i, 0] += step[2 * i]
             x[i, 1] += step[2 * i + 1]
-    return False
+        moved = True
+    return FAILED
 
 
 @njit(cache=True)
@@ -276,14 +286,16 @@ def relax(pos, radii, nodes, segments, half_thickness, pp, pw, fp, max_steps, fo
     ``ws`` is a :func:`_workspace`.
 
     Returns 0 if the relaxation failed, 1 if the largest force is below the
-    tolerance, 2 if all overlaps were removed exactly (zero energy and pressure).
+    tolerance, 2 if all overlaps were removed exactly (zero energy and pressure;
+    the separated contacts left just touching), 3 if nothing overlapped.
     """
     if fp[USE_NEWTON] > 0.0:
-        if _separate(pos, radii, nodes, segments, half_thickness, pp, pw, 20, ws[0], ws[1],
-                     ws[2], ws[3], ws[4], ws[5], ws[6], ws[7], ws[8], ws[9], ws[10]):
+        sep = _separate(pos, radii, nodes, segments, half_thickness, pp, pw, 20, ws[0], ws[1],
+                        ws[2], ws[3], ws[4], ws[5], ws[6], ws[7], ws[8], ws[9], ws[10])
+        if sep != FAILED:
             work[3] += 1
             forces[:] = 0.0
-            return 2
+            return 2 if sep == MOVED else 3
         # FIRE to a loose tolerance, then Newton to the tight one
         ftol_loose = fp[NEWTON_FTOL] / (2.0 * radii.mean())
         saved = fp[FTOL]
@@ -338,6 +350,7 @@ def jam_trial(pos, ratios, nodes, segments, half_thickness, pp, pw, area, fp, ip
     forces = np.zeros_like(pos)
     radii = np.empty(n)
     state_touches = False  # whether the accepted state has any overlap
+    just_separated = False  # whether it came from a separation
     growth = 0
     fast = fp[USE_NEWTON] > 0.0
     ws = _workspace(n, pp.shape[0] + pw.shape[0])
@@ -347,7 +360,9 @@ def jam_trial(pos, ratios, nodes, segments, half_thickness, pp, pw, area, fp, ip
         if growth >= ip[MAX_GROWTH_STEPS] or work[0] >= ip[MAX_TOTAL]:
             pos[:] = state
             return MAX_GROWTH, state_scale, 0.0, growth
-        if not state_touches:
+        if not state_touches and not (just_separated and step > 1e-9):
+            # (after a separation some contacts are left touching, within 1e-10 of a
+            # radius: no jump is possible unless the step is below 1e-9)
             # nothing overlaps: the plain protocol's next growth steps are no-ops until
             # the first contact; jump over them on the same grid of phi
             s_contact = contact_scale(state, ratios, nodes, segments, half_thickness, pp, pw)
@@ -398,6 +413,7 @@ def jam_trial(pos, ratios, nodes, segments, half_thickness, pp, pw, area, fp, ip
         if pressure < p_target:
             state[:] = trial
             state_scale = trial_scale
+            just_separated = code == 2
             state_touches = code == 1 and (
                 pressure > 0.0 or _any_overlap(trial, radii, nodes, segments, half_thickness,
                                                pp, pw))
