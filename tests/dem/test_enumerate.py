@@ -163,3 +163,16 @@ def test_user_cell_file_and_spec_round_trip(tmp_path):
     spec = EnumerationSpec(cell, 3, trials=5, seed=1, radius_ratios=(1.0, 1.2, 0.8))
     back = EnumerationSpec.from_dict(json.loads(json.dumps(spec.to_dict())))
     assert back.to_dict() == spec.to_dict()
+
+
+@pytest.mark.parametrize("args, match", [
+    (["--particles", "0"], "particles"),
+    (["--particles", "3", "--trials", "-5"], "trials"),
+    (["--particles", "3", "--workers", "0"], "workers"),
+    (["--particles", "3", "--radius-ratios", "1,x,2"], "comma-separated"),
+    (["--particles", "3", "--radius-ratios", "1,2"], "one per particle"),
+])
+def test_cli_enumerate_bad_input_is_one_line(tmp_path, capsys, args, match):
+    assert main(["enumerate", *args, "--out", str(tmp_path / "o"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert match in err and err.count("\n") == 1
