@@ -16,6 +16,7 @@ window of every shear ramp, and G/B, all normalised by the particles' E
     [[configuration]]
     name = "7 particles"
     fill = "studies/packings/N7/packings.json:0"   # or "disk:44.5", "random:25"
+    shear = { unload = false }        # optional: this configuration's own settings
     [bulk]
     load = "cord"                     # or "pressure"
     max_pressure_mpa = 0.07           # cord: T_max = P_max R h
@@ -73,9 +74,13 @@ def _check_keys(table: dict, known: set, where: str):
 
 @dataclass(frozen=True)
 class Configuration:
+    """One fill of a study; ``bulk`` and ``shear`` override the study's settings for it."""
+
     name: str
     fill: str
     seed: int = 0
+    bulk: dict = field(default_factory=dict)
+    shear: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -104,10 +109,14 @@ class Study:
             raise ConfigError(f"{source}: needs at least one [[configuration]] with name and fill")
         parsed = []
         for i, c in enumerate(confs):
-            _check_keys(c, {"name", "fill", "seed"}, f"{source} configuration {i}")
+            where = f"{source} configuration {i}"
+            _check_keys(c, {"name", "fill", "seed", "bulk", "shear"}, where)
+            _check_keys(c.get("bulk", {}), _BULK, f"{where} bulk")
+            _check_keys(c.get("shear", {}), _SHEAR, f"{where} shear")
             if "name" not in c or "fill" not in c:
-                raise ConfigError(f"{source} configuration {i}: needs name and fill")
-            parsed.append(Configuration(str(c["name"]), str(c["fill"]), int(c.get("seed", 0))))
+                raise ConfigError(f"{where}: needs name and fill")
+            parsed.append(Configuration(str(c["name"]), str(c["fill"]), int(c.get("seed", 0)),
+                                        dict(c.get("bulk", {})), dict(c.get("shear", {}))))
         return cls(title=str(data.get("title", source)), configurations=tuple(parsed),
                    ring=dict(data.get("ring", {})), stiffness=dict(data.get("stiffness", {})),
                    seed=int(data.get("seed", 0)),
@@ -136,18 +145,20 @@ class Study:
         except TypeError as exc:
             raise ConfigError(f"{self.source} [stiffness]: {exc}") from None
 
-    def bulk_settings(self) -> dict:
+    def bulk_settings(self, conf: Configuration | None = None) -> dict:
+        """The bulk ramp's settings (defaults, the study's, then ``conf``'s overrides)."""
         b = {"load": "cord", "max_pressure_mpa": 0.07, "steps": 50, "unload": True,
-             "stability": True} | self.bulk
+             "stability": True} | self.bulk | (conf.bulk if conf else {})
         if b["load"] not in ("cord", "pressure"):
             raise ConfigError(f"{self.source} [bulk] load must be 'cord' or 'pressure', "
                               f"got {b['load']!r}")
         return b
 
-    def shear_settings(self) -> dict:
+    def shear_settings(self, conf: Configuration | None = None) -> dict:
+        """The shear ramps' settings (defaults, the study's, then ``conf``'s overrides)."""
         return {"pressures_mpa": [0.005, 0.01, 0.02, 0.04, 0.06], "max_force_n": 12.0,
                 "steps": 12, "unload": True, "force_window_n": [2.0, 10.0],
-                "stability": True} | self.shear
+                "stability": True} | self.shear | (conf.shear if conf else {})
 
 
 def _key(*parts) -> str:
@@ -228,7 +239,7 @@ def run_configuration(study: Study, conf: Configuration, out: Path, progress: bo
     seed = study.seed * 1000 + conf.seed
     model = RingModel.build(ring, Fill.parse(conf.fill, seed=seed), stiffness)
     directory = out / _slug(conf.name)
-    bulk = study.bulk_settings()
+    bulk = study.bulk_settings(conf)
     tol = study.force_tolerance_n
     base_key = [ring.parameters(), stiffness.to_dict(), model.fill.to_dict(),
                 study.imperfection_mm, seed, tol]
@@ -247,7 +258,7 @@ def run_configuration(study: Study, conf: Configuration, out: Path, progress: bo
                             progress=progress, label=conf.name,
                             stability=bool(bulk["stability"]))
         _save_ramp(bulk_path, ramp, bkey)
-    shear = study.shear_settings()
+    shear = study.shear_settings(conf)
     shears = []
     seeds = {"bulk": [seed, 1], "shear": []}
     for k, p in enumerate(shear["pressures_mpa"]):
@@ -268,7 +279,7 @@ def run_configuration(study: Study, conf: Configuration, out: Path, progress: bo
                                   stability=bool(shear["stability"]))
             _save_ramp(path, s_ramp, skey)
         shears.append(s_ramp)
-    rows = analyse_configuration(study, model, ramp, shears)
+    rows = analyse_configuration(study, model, ramp, shears, conf)
     write_json_atomic(directory / "table.json", {"name": conf.name, "rows": list(rows),
                                                  "model": model.describe(), "seed": seed,
                                                  "perturbation_mm": study.imperfection_mm,

@@ -111,11 +111,11 @@ def shear_curve(model, ramp) -> dict:
             "dissipated_nmm": ramp.column("dissipated_nmm")}
 
 
-def analyse_configuration(study, model, bulk, shears) -> tuple:
+def analyse_configuration(study, model, bulk, shears, conf=None) -> tuple:
     """One row per shear pressure: P, B, G, G/B (MPa and over E)."""
     e = model.stiffness.youngs_modulus_mpa
     bc = bulk_curve(model, bulk)
-    window = study.shear_settings()["force_window_n"]
+    window = study.shear_settings(conf)["force_window_n"]
     rows = []
     up = np.flatnonzero(bc["up"])
     for ramp in shears:

@@ -98,3 +98,15 @@ def test_bad_study_keys():
         Study.from_dict({"configuration": [{"name": "a", "fill": "empty"}], "bulkk": {}})
     with pytest.raises(ConfigError, match="configuration"):
         Study.from_dict({"title": "x"})
+
+
+def test_a_configuration_can_override_the_study_settings():
+    study = Study.from_dict({"configuration": [
+        {"name": "a", "fill": "disk:45", "shear": {"unload": False, "pressures_mpa": [0.02]}},
+        {"name": "b", "fill": "disk:45"}], "shear": {"steps": 4}})
+    a, b = study.configurations
+    assert study.shear_settings(a)["unload"] is False and study.shear_settings(a)["steps"] == 4
+    assert study.shear_settings(a)["pressures_mpa"] == [0.02]
+    assert study.shear_settings(b)["unload"] is True
+    with pytest.raises(ConfigError, match="unknown key"):
+        Study.from_dict({"configuration": [{"name": "a", "fill": "x", "shear": {"stepz": 1}}]})
