@@ -315,9 +315,9 @@ def verdict(configurations) -> list[str]:
     def which(test):
         yes = [n for n, tr in zip(names, t, strict=True) if test(tr)]
         no = [n for n, tr in zip(names, t, strict=True) if not test(tr)]
-        return (f"{len(yes)} of {len(names)} configurations"
-                + (f" (yes: {', '.join(yes)}" if yes else " (")
-                + (f"; no: {', '.join(no)})" if no else ")"))
+        parts = ([f"yes: {', '.join(yes)}"] if yes else []) + ([f"no: {', '.join(no)}"]
+                                                                 if no else [])
+        return f"{len(yes)} of {len(names)} configurations ({'; '.join(parts)})"
 
     g = np.array([f[0] for f in fits], dtype=float)
     r2 = np.array([f[1] for f in fits], dtype=float)
