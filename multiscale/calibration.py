@@ -19,15 +19,13 @@ JSON layout (all keys required except ``fit`` and ``source``)::
 
 from __future__ import annotations
 
-import json
 import math
-import os
-import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from multiscale._io import read_json, write_json_atomic
 from multiscale._validate import dataclass_from_mapping, finite_number, positive_length
-from multiscale.errors import ConfigError, ParameterError
+from multiscale.errors import ParameterError
 
 __all__ = ["PLA_POISSON", "PLA_YOUNGS_MPA", "Calibration", "write_json_atomic"]
 
@@ -42,24 +40,6 @@ _POSITIVE = (
     "disk_diameter_mm", "wall_thickness_mm", "hinge_thickness_mm", "hinge_length_mm",
     "k_pp_n_per_mm", "k_pb_n_per_mm", "wall_axial_rigidity_n", "k_s_n_per_mm", "k_s_length_mm",
 )
-
-
-def write_json_atomic(path: str | Path, data) -> Path:
-    """Write ``data`` as JSON to ``path`` atomically (temporary file, then rename)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            json.dump(data, fh, indent=2)
-            fh.write("\n")
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
 
 
 @dataclass(frozen=True)
@@ -197,12 +177,5 @@ class Calibration:
     @classmethod
     def from_json(cls, path: str | Path) -> Calibration:
         """Read a record; a missing or malformed file raises :class:`ConfigError`."""
-        path = Path(path)
-        try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise ConfigError(f"calibration file {str(path)!r} does not exist; write one with "
-                              "'multiscale calibrate --out FILE'") from None
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise ConfigError(f"calibration file {str(path)!r} is not valid JSON: {exc}") from None
-        return cls.from_dict(data, source=f"calibration file {str(path)!r}")
+        data = read_json(path, "calibration file", "'multiscale calibrate --out FILE'")
+        return cls.from_dict(data, source=f"calibration file {str(Path(path))!r}")

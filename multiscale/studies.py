@@ -48,7 +48,7 @@ from pathlib import Path
 
 import numpy as np
 
-from multiscale.calibration import write_json_atomic
+from multiscale._io import write_json_atomic
 from multiscale.config import read_toml
 from multiscale.dem.loads import Load, Ramp, ShearSetup, bulk_loads, quasi_static, shear_loads
 from multiscale.dem.ring import FORCE_TOLERANCE_N, Fill, RingModel, Stiffness

@@ -24,8 +24,8 @@ from pathlib import Path
 from tqdm import tqdm
 
 from multiscale import __version__
+from multiscale._io import write_json_atomic
 from multiscale._validate import integer_at_least
-from multiscale.calibration import write_json_atomic
 from multiscale.dem.fire import FireParams
 from multiscale.dem.jamming import JammingParams, jam, trial_seed
 from multiscale.dem.packing import Packing, write_packings

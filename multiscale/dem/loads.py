@@ -29,8 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from multiscale._io import write_json_atomic
 from multiscale._validate import finite_number, integer_at_least
-from multiscale.calibration import write_json_atomic
 from multiscale.dem.ring import FORCE_TOLERANCE_N, KernelLoad, RingModel
 from multiscale.errors import ConfigError, ParameterError
 

@@ -23,13 +23,12 @@ from vertex i to vertex i + 1 of ``cell.vertices_mm``.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
-from multiscale.calibration import write_json_atomic
+from multiscale._io import read_json, write_json_atomic
 from multiscale.errors import ConfigError
 
 __all__ = ["Packing", "packing_from_spec", "read_packings", "write_packings"]
@@ -127,13 +126,7 @@ def write_packings(path: str | Path, packings) -> Path:
 def read_packings(path: str | Path) -> list[Packing]:
     """Read a ``packings.json``; a missing or malformed file raises :class:`ConfigError`."""
     path = Path(path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(f"packings file {str(path)!r} does not exist; write one with "
-                          "'multiscale enumerate ... --out DIR'") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ConfigError(f"packings file {str(path)!r} is not valid JSON: {exc}") from None
+    data = read_json(path, "packings file", "'multiscale enumerate ... --out DIR'")
     if not isinstance(data, list):
         raise ConfigError(f"packings file {str(path)!r} must hold a JSON list of packings")
     return [Packing.from_dict(d, source=f"entry {i} of {str(path)!r}") for i, d in enumerate(data)]
