@@ -25,11 +25,31 @@ import numpy as np
 from numba import njit
 
 from multiscale.dem.fire import fire_update
-from multiscale.dem.potentials import closest_point_on_segment, repulsive_energy, repulsive_force
+from multiscale.dem.potentials import (
+    closest_point_on_segment,
+    disk_wall,
+    repulsive_energy,
+    repulsive_force,
+)
 
 # indices of the energy parts
 BOND, HINGE, CONTACT, PRESSURE, CORD, SHEAR = range(6)
 N_PARTS = 6
+
+
+@njit(cache=True)
+def _push_hull(points, hull, k, lowest, i):
+    """Append point i to the chain ``hull[:k]``, first dropping the points that would
+    not turn left (never below ``lowest`` entries); returns the new length."""
+    while k >= lowest:
+        a, b = hull[k - 2], hull[k - 1]
+        cross = ((points[b, 0] - points[a, 0]) * (points[i, 1] - points[a, 1])
+                 - (points[b, 1] - points[a, 1]) * (points[i, 0] - points[a, 0]))
+        if cross > 0.0:
+            break
+        k -= 1
+    hull[k] = i
+    return k + 1
 
 
 @njit(cache=True)
@@ -40,29 +60,11 @@ def convex_hull(points):
     order = np.argsort(key)
     hull = np.empty(2 * m, dtype=np.int64)
     k = 0
-    for t in range(m):
-        i = order[t]
-        while k >= 2:
-            a, b = hull[k - 2], hull[k - 1]
-            cross = ((points[b, 0] - points[a, 0]) * (points[i, 1] - points[a, 1])
-                     - (points[b, 1] - points[a, 1]) * (points[i, 0] - points[a, 0]))
-            if cross > 0.0:
-                break
-            k -= 1
-        hull[k] = i
-        k += 1
+    for t in range(m):  # lower chain
+        k = _push_hull(points, hull, k, 2, order[t])
     lower = k + 1
-    for t in range(m - 2, -1, -1):
-        i = order[t]
-        while k >= lower:
-            a, b = hull[k - 2], hull[k - 1]
-            cross = ((points[b, 0] - points[a, 0]) * (points[i, 1] - points[a, 1])
-                     - (points[b, 1] - points[a, 1]) * (points[i, 0] - points[a, 0]))
-            if cross > 0.0:
-                break
-            k -= 1
-        hull[k] = i
-        k += 1
+    for t in range(m - 2, -1, -1):  # upper chain
+        k = _push_hull(points, hull, k, lower, order[t])
     return hull[: k - 1].copy()
 
 
@@ -163,12 +165,8 @@ def ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
     for c in range(pw.shape[0]):
         d_ = pw[c, 0]
         j = n_nodes + d_
-        a, b = bonds[pw[c, 1], 0], bonds[pw[c, 1], 1]
-        s, cx, cy = closest_point_on_segment(x[j, 0], x[j, 1], x[a, 0], x[a, 1], x[b, 0], x[b, 1])
-        dx = x[j, 0] - cx
-        dy = x[j, 1] - cy
-        dist = np.sqrt(dx * dx + dy * dy)
-        gap = dist - half_t
+        # the walls' nodes and the disks are rows of the same array x
+        a, b, s, dx, dy, dist, gap = disk_wall(x, j, x, bonds, pw[c, 1], half_t)
         if gap >= radii[d_]:
             continue
         xi = 1.0 - gap / radii[d_]
