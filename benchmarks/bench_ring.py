@@ -17,7 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-from multiscale.dem.loads import (
+from multiscale.errors import MultiscaleError
+from multiscale.geometry import Ring
+from multiscale.ring.loads import (
     Load,
     ShearSetup,
     bulk_loads,
@@ -25,9 +27,7 @@ from multiscale.dem.loads import (
     quasi_static,
     shear_loads,
 )
-from multiscale.dem.ring import RingModel
-from multiscale.errors import MultiscaleError
-from multiscale.geometry import Ring
+from multiscale.ring.model import RingModel
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -23,9 +23,9 @@ import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from multiscale._io import read_json, write_json_atomic
 from multiscale._validate import dataclass_from_mapping, finite_number, positive_length
 from multiscale.errors import ParameterError
+from multiscale.io.json import read_json, write_json_atomic
 
 __all__ = ["PLA_POISSON", "PLA_YOUNGS_MPA", "Calibration", "write_json_atomic"]
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from multiscale.dem.ring import Stiffness
+from multiscale.ring.model import Stiffness
 
 __all__ = ["add_model_options", "stiffness_from_args"]
 

@@ -10,9 +10,9 @@ __all__ = ["register"]
 def _run(args) -> int:
     from multiscale.commands._ring_options import stiffness_from_args
     from multiscale.config import ring_from_config
-    from multiscale.dem.loads import bulk_loads, quasi_static
-    from multiscale.dem.ring import Fill, RingModel
-    from multiscale.studies_analysis import bulk_curve
+    from multiscale.ring.loads import bulk_loads, quasi_static
+    from multiscale.ring.model import Fill, RingModel
+    from multiscale.studies.analysis import bulk_curve
 
     ring = ring_from_config(args.config)
     model = RingModel.build(ring, Fill.parse(args.fill, seed=args.seed), stiffness_from_args(args))

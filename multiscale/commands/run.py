@@ -7,7 +7,7 @@ __all__ = ["register"]
 
 def _run(args) -> int:
     from multiscale.commands.study import print_result
-    from multiscale.studies import default_study, run_study
+    from multiscale.studies.runner import default_study, run_study
 
     study = default_study(args.fill, quick=args.quick)
     print_result(run_study(study, args.out, progress=args.progress), args.json)

@@ -10,10 +10,10 @@ __all__ = ["register"]
 def _run(args) -> int:
     from multiscale.commands._ring_options import stiffness_from_args
     from multiscale.config import ring_from_config
-    from multiscale.dem.loads import ShearSetup, bulk_loads, quasi_static, shear_loads
-    from multiscale.dem.ring import Fill, RingModel
     from multiscale.measure import shear_modulus
-    from multiscale.studies_analysis import shear_curve
+    from multiscale.ring.loads import ShearSetup, bulk_loads, quasi_static, shear_loads
+    from multiscale.ring.model import Fill, RingModel
+    from multiscale.studies.analysis import shear_curve
 
     ring = ring_from_config(args.config)
     model = RingModel.build(ring, Fill.parse(args.fill, seed=args.seed), stiffness_from_args(args))

@@ -23,7 +23,7 @@ def print_result(result, as_json: bool) -> None:
 
 
 def _run(args) -> int:
-    from multiscale.studies import Study, run_study
+    from multiscale.studies.runner import Study, run_study
 
     study = Study.from_toml(args.file)
     print_result(run_study(study, args.out, progress=args.progress), args.json)

@@ -24,7 +24,6 @@ from pathlib import Path
 from tqdm import tqdm
 
 from multiscale import __version__
-from multiscale._io import write_json_atomic
 from multiscale._validate import integer_at_least
 from multiscale.dem.fire import FireParams
 from multiscale.dem.jamming import JammingParams, jam, trial_seed
@@ -33,6 +32,7 @@ from multiscale.dem.unique import UniquePackings
 from multiscale.errors import ConfigError, ParameterError
 from multiscale.geometry import Cell
 from multiscale.geometry.symmetry import polygon_symmetries
+from multiscale.io.json import write_json_atomic
 
 __all__ = ["EnumerationResult", "EnumerationSpec", "enumerate_packings", "run_chunk"]
 

@@ -28,8 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
-from multiscale._io import read_json, write_json_atomic
 from multiscale.errors import ConfigError
+from multiscale.io.json import read_json, write_json_atomic
 
 __all__ = ["Packing", "packing_from_spec", "read_packings", "write_packings"]
 

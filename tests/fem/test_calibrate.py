@@ -35,7 +35,7 @@ def test_calibration_record_round_trips_and_the_dem_loads_it(run, tmp_path):
     path = record.to_json(tmp_path / "calibration.json")
     again = Calibration.from_json(path)
     assert again == record
-    from multiscale.dem.ring import Stiffness
+    from multiscale.ring.model import Stiffness
 
     stiffness = Stiffness.from_file(path)
     assert stiffness.k_pp_n_per_mm == pytest.approx(record.k_pp_n_per_mm)

@@ -19,7 +19,7 @@ __all__ = ["read_state_vtu", "write_state_vtu"]
 
 
 def write_state_vtu(path, model, x, threshold_n: float = 0.0) -> Path:
-    """Write state ``x`` of ``model`` (a :class:`multiscale.dem.ring.RingModel`) to ``path``."""
+    """Write state ``x`` of ``model`` (a :class:`multiscale.ring.model.RingModel`) to ``path``."""
     import meshio
 
     x = np.asarray(x, dtype=float)

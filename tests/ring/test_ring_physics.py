@@ -6,10 +6,10 @@ import math
 import numpy as np
 import pytest
 
-from multiscale.dem.loads import Load, ShearSetup, bulk_loads, kernel_load, quasi_static
-from multiscale.dem.ring import RingModel, Stiffness
 from multiscale.errors import RingCollapseError
 from multiscale.geometry import Ring
+from multiscale.ring.loads import Load, ShearSetup, bulk_loads, kernel_load, quasi_static
+from multiscale.ring.model import RingModel, Stiffness
 
 
 def zero_modes(h):
@@ -170,7 +170,7 @@ def test_shear_loading_and_unloading_keeps_the_fixed_segment():
     pre = quasi_static(model, [Load(pressure_mpa=0.01)])
     x = pre.states[-1]
     setup = ShearSetup.at(model, x)
-    from multiscale.dem.loads import shear_loads
+    from multiscale.ring.loads import shear_loads
 
     ramp = quasi_static(model, shear_loads(0.01, 6.0, 3), x, shear=setup, kind="shear")
     states = ramp.states
@@ -188,10 +188,10 @@ def test_shear_modulus_of_one_cell_is_linear_in_pressure_at_a_fixed_network():
     """
     from pathlib import Path
 
-    from multiscale.dem._ring_cell import fixed_network_shear
     from multiscale.dem.packing import read_packings
+    from multiscale.ring._cell import fixed_network_shear
 
-    packing = read_packings(Path(__file__).parent / "data" / "n7_packing.json")[0]
+    packing = read_packings(Path(__file__).parents[1] / "dem" / "data" / "n7_packing.json")[0]
     shear = fixed_network_shear(Ring().cell, packing, np.linspace(1e-4, 1e-3, 5))
     assert shear.same_network
     assert np.all(np.diff(shear.pressures) > 0)
@@ -207,7 +207,7 @@ def test_the_stability_check_ignores_fixed_nodes_and_finite_difference_noise():
     has large negative eigenvalues (the fixed rows carry no force, the symmetrised matrix is
     meaningless there), the check on the free coordinates finds none; a stable pressurised
     ring is not pushed."""
-    from multiscale.dem.loads import _unstable_mode
+    from multiscale.ring.loads import _unstable_mode
 
     ring = Ring(n_cells=8, outer_segments=2)
     model = RingModel.build(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=10.0))

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from multiscale.calibration import Calibration
-from multiscale.dem.loads import Load, kernel_load
 from multiscale.dem.packing import Packing, write_packings
-from multiscale.dem.ring import PART_NAMES, Fill, RingModel, Stiffness, packing_on_cell
 from multiscale.errors import ConfigError, ParameterError, RingCollapseError
 from multiscale.geometry import Ring
+from multiscale.ring.loads import Load, kernel_load
+from multiscale.ring.model import PART_NAMES, Fill, RingModel, Stiffness, packing_on_cell
 
 
 def two_disk_packing(ring: Ring, radii=(11.0, 13.0)) -> Packing:
@@ -77,7 +77,7 @@ def test_forces_are_minus_the_gradient(packed, load):
 
 
 def test_shear_force_and_fixed_nodes(packed):
-    from multiscale.dem.loads import ShearSetup
+    from multiscale.ring.loads import ShearSetup
 
     x = perturbed(packed)
     setup = ShearSetup.at(packed, x)
@@ -188,7 +188,7 @@ def test_the_enumerated_packings_are_found_from_any_directory(tmp_path, monkeypa
     (via the repository, and via the package data a ``pip install .`` ships)."""
     from pathlib import Path
 
-    from multiscale.dem.ring import _packaged_packings
+    from multiscale.ring.model import _packaged_packings
 
     monkeypatch.chdir(tmp_path)
     model = RingModel.build(fill="studies/packings/N7/packings.json:0")

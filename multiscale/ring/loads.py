@@ -29,10 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
-from multiscale._io import write_json_atomic
 from multiscale._validate import finite_number, integer_at_least
-from multiscale.dem.ring import FORCE_TOLERANCE_N, KernelLoad, RingModel
 from multiscale.errors import ConfigError, ParameterError
+from multiscale.io.json import write_json_atomic
+from multiscale.ring.model import FORCE_TOLERANCE_N, KernelLoad, RingModel
 
 __all__ = ["Load", "Ramp", "ShearSetup", "StepRecord", "bulk_loads", "quasi_static",
            "shear_loads"]

@@ -15,7 +15,7 @@ fill its cells (:class:`Fill`) and the stiffnesses (:class:`Stiffness`):
 
 The state is one array ``x`` (n_nodes + n_disks, 2), mm: the wall nodes
 (:attr:`multiscale.geometry.Ring.nodes` numbering) then the disk centres.
-Loads (:class:`multiscale.dem.loads.Load`) enter the energy as potentials and
+Loads (:class:`multiscale.ring.loads.Load`) enter the energy as potentials and
 :meth:`RingModel.relax` minimises with a compiled FIRE 2.0 loop; every result
 is checked for states that cannot exist (:meth:`RingModel.check`).
 """
@@ -32,7 +32,6 @@ import numpy as np
 
 from multiscale._validate import finite_number, integer_at_least, positive_length
 from multiscale.calibration import PLA_YOUNGS_MPA, Calibration
-from multiscale.dem import _ring_kernels as kern
 from multiscale.dem.fire import FireParams
 from multiscale.dem.packing import Packing, packing_from_spec
 from multiscale.errors import (
@@ -43,6 +42,7 @@ from multiscale.errors import (
 )
 from multiscale.geometry import Ring
 from multiscale.geometry.polygon import polygon_area
+from multiscale.ring import _kernels as kern
 
 __all__ = ["PART_NAMES", "Fill", "RingModel", "Stiffness", "Relaxation"]
 
@@ -361,7 +361,7 @@ class Relaxation:
 
 @dataclass(frozen=True, eq=False)
 class KernelLoad:
-    """A load as the arrays the compiled kernels read (see :mod:`multiscale.dem.loads`)."""
+    """A load as the arrays the compiled kernels read (see :mod:`multiscale.ring.loads`)."""
 
     p_h: float = 0.0
     tension: float = 0.0

@@ -48,12 +48,12 @@ from pathlib import Path
 
 import numpy as np
 
-from multiscale._io import write_json_atomic
 from multiscale.config import read_toml
-from multiscale.dem.loads import Load, Ramp, ShearSetup, bulk_loads, quasi_static, shear_loads
-from multiscale.dem.ring import FORCE_TOLERANCE_N, Fill, RingModel, Stiffness
 from multiscale.errors import ConfigError, MultiscaleError, ParameterError
 from multiscale.geometry import Ring
+from multiscale.io.json import write_json_atomic
+from multiscale.ring.loads import Load, Ramp, ShearSetup, bulk_loads, quasi_static, shear_loads
+from multiscale.ring.model import FORCE_TOLERANCE_N, Fill, RingModel, Stiffness
 
 __all__ = ["Configuration", "Study", "StudyResult", "run_study", "default_study"]
 
@@ -232,7 +232,7 @@ def _save_ramp(path: Path, ramp: Ramp, key: str):
 def run_configuration(study: Study, conf: Configuration, out: Path, progress: bool = False,
                       ring: Ring | None = None, stiffness: Stiffness | None = None):
     """Run the bulk ramp and the shear ramps of one configuration (reusing saved ramps)."""
-    from multiscale.studies_analysis import analyse_configuration
+    from multiscale.studies.analysis import analyse_configuration
 
     ring = ring or study.make_ring()
     stiffness = stiffness or study.make_stiffness()
@@ -302,14 +302,14 @@ def _pressurised_state(model: RingModel, bulk: Ramp, pressure: float, tol: float
 
 
 def _pressure_load(model, pressure):
-    from multiscale.dem.loads import kernel_load
+    from multiscale.ring.loads import kernel_load
 
     return kernel_load(model, Load(pressure_mpa=pressure))
 
 
 def run_study(study: Study, out, progress: bool = False) -> StudyResult:
     """Run every configuration of ``study`` and write CSV, figures, VTU and ``summary.md``."""
-    from multiscale.studies_analysis import write_outputs
+    from multiscale.studies.analysis import write_outputs
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

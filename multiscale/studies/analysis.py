@@ -190,7 +190,7 @@ def read_csv(path) -> dict:
 
 def write_outputs(result) -> list[Path]:
     """CSV per curve, PNG per figure, VTU of selected states, and ``summary.md``."""
-    from multiscale.output import write_state_vtu
+    from multiscale.io.vtu import write_state_vtu
 
     files = []
     curves = {}

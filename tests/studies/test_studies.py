@@ -7,14 +7,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from multiscale.dem.loads import Ramp
 from multiscale.errors import ConfigError
-from multiscale.output import read_state_vtu
-from multiscale.studies import Study, run_study
-from multiscale.studies_analysis import read_csv
+from multiscale.io.vtu import read_state_vtu
+from multiscale.ring.loads import Ramp
+from multiscale.studies.analysis import read_csv
+from multiscale.studies.runner import Study, run_study
 
-PACKING = Path(__file__).parent / "dem" / "data" / "n7_packing.json"
-STUDIES = Path(__file__).parents[1] / "studies"
+PACKING = Path(__file__).parents[1] / "dem" / "data" / "n7_packing.json"
+STUDIES = Path(__file__).parents[2] / "studies"
 
 
 def reduced(fill=f"{PACKING}:0", name="7 particles"):

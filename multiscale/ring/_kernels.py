@@ -16,7 +16,7 @@ scales, hydrostatic pressure, cord, dead shear forces). The corner angle is
 :math:`a = x_p - x_i`, :math:`b = x_q - x_i`, well defined for any angle;
 :math:`\theta - \theta^0` is wrapped to :math:`(-\pi, \pi]`.
 
-The kernels are private: :mod:`multiscale.dem.ring` binds the fixed arrays.
+The kernels are private: :mod:`multiscale.ring.model` binds the fixed arrays.
 """
 
 from __future__ import annotations
