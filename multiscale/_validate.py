@@ -7,7 +7,13 @@ import numbers
 
 from multiscale.errors import ParameterError
 
-__all__ = ["finite_number", "positive_length", "nonnegative_length", "integer_at_least"]
+__all__ = [
+    "finite_number",
+    "integer_at_least",
+    "nonnegative_length",
+    "positive",
+    "positive_length",
+]
 
 
 def finite_number(name: str, value: object, error: type[ParameterError] = ParameterError) -> float:
@@ -17,6 +23,21 @@ def finite_number(name: str, value: object, error: type[ParameterError] = Parame
     value = float(value)
     if not math.isfinite(value):
         raise error(f"{name} must be finite, got {value!r}")
+    return value
+
+
+def positive(
+    name: str, value: object, unit: str = "", error: type[ParameterError] = ParameterError
+) -> float:
+    """Return ``value`` as a float, or raise unless it is finite and > 0.
+
+    ``unit`` ("mm", "N", "MPa", "N/mm", "N mm/rad"; empty for a pure number) is named in
+    the message, e.g. ``k_pp must be > 0 N/mm, got -1.0``.
+    """
+    value = finite_number(name, value, error)
+    if value <= 0.0:
+        unit_text = f" {unit}" if unit else ""
+        raise error(f"{name} must be > 0{unit_text}, got {value!r}")
     return value
 
 

@@ -2,37 +2,13 @@
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 from multiscale.errors import ConfigError, GeometryError
 from multiscale.geometry import Cell, Ring
+from multiscale.io.toml import read_toml
 
 __all__ = ["cell_from_config", "read_toml", "ring_from_config"]
-
-
-def read_toml(path: str | Path) -> dict:
-    """The contents of a TOML file as a dict.
-
-    Raises
-    ------
-    ConfigError
-        if the file is missing, unreadable or not valid TOML.
-    """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError(f"config file {str(path)!r} does not exist; give the path of a "
-                          "TOML file") from None
-    except IsADirectoryError:
-        raise ConfigError(f"config file {str(path)!r} is a directory; give a TOML file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"config file {str(path)!r} cannot be read: {exc}") from None
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"config file {str(path)!r} is not valid TOML: {exc}") from None
 
 
 def ring_from_config(path: str | Path | None) -> Ring:

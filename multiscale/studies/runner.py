@@ -48,10 +48,10 @@ from pathlib import Path
 
 import numpy as np
 
-from multiscale.config import read_toml
 from multiscale.errors import ConfigError, MultiscaleError, ParameterError
 from multiscale.geometry import Ring
 from multiscale.io.json import write_json_atomic
+from multiscale.io.toml import read_toml
 from multiscale.ring.loads import Load, Ramp, ShearSetup, bulk_loads, quasi_static, shear_loads
 from multiscale.ring.model import FORCE_TOLERANCE_N, Fill, RingModel, Stiffness
 
