@@ -1,0 +1,309 @@
+"""Quasi-static ramps: a sequence of loads, each relaxed from the state before it.
+
+:func:`quasi_static` is a plain loop over two steps per load:
+
+1. the *relax step* (:func:`relax_step`): FIRE-minimise under the load from the last
+   state, then, if asked, push an unstable equilibrium along its mode of negative
+   curvature and minimise again (:func:`multiscale.ring.checks.unstable_mode`); it
+   returns an :class:`Equilibrium`;
+2. the *record step* (:func:`record_step`): measure the converged state (cavity, cord,
+   contact network, energy) against the step before it and return a :class:`Step`,
+   whose :class:`StepRecord` goes into the :class:`Ramp`.
+
+Energy bookkeeping: between converged steps the work of the load (trapezoidal rule in
+the load parameter) equals the change of stored energy when the contact network does
+not change; the difference is reported as the energy dissipated (a snap).
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from multiscale.errors import ConfigError
+from multiscale.io.json import read_json, write_json_atomic
+from multiscale.ring.checks import MAX_ESCAPES, unstable_mode
+from multiscale.ring.loads import Load, ShearSetup, kernel_load
+from multiscale.ring.model import RingModel
+from multiscale.ring.relax import FORCE_TOLERANCE_N, Relaxation
+
+__all__ = ["CONTACT_THRESHOLD_N", "ContactNetwork", "Equilibrium", "Ramp", "Step",
+           "StepRecord", "quasi_static", "record_step", "relax_step"]
+
+log = logging.getLogger(__name__)
+
+#: Contacts carrying less than this force (N) do not count in the network.
+CONTACT_THRESHOLD_N = 1e-4
+
+
+# ------------------------------------------------------------------- records
+@dataclass(frozen=True)
+class StepRecord:
+    """One converged load step (mm, N, MPa, N mm).
+
+    ``pressure_equivalent_mpa`` is the pressure ``P`` plus the cord's
+    ``T f / (R h)``; ``load_work_nmm`` the work of the load since the previous
+    step and ``dissipated_nmm`` that work minus the change of stored energy.
+    """
+
+    step: int
+    pressure_mpa: float
+    cord_tension_n: float
+    shear_force_n: float
+    cord_fraction: float
+    cord_length_mm: float
+    pressure_equivalent_mpa: float
+    cavity_area_mm2: float
+    outer_area_mm2: float
+    shear_displacement_mm: float
+    internal_energy_nmm: float
+    load_work_nmm: float
+    dissipated_nmm: float
+    n_pp: int
+    n_pw: int
+    contacts_broken: int
+    contacts_formed: int
+    rearranged: bool
+    fire_steps: int
+    max_force_n: float
+    instabilities: int = 0
+
+    @property
+    def load(self) -> Load:
+        return Load(self.pressure_mpa, self.cord_tension_n, self.shear_force_n)
+
+
+@dataclass(frozen=True, eq=False)
+class Ramp:
+    """A quasi-static load path: the records and the converged states.
+
+    Attributes
+    ----------
+    kind : str
+        ``"bulk"`` or ``"shear"``.
+    steps : tuple of StepRecord
+    states : (S, n_nodes + n_disks, 2) array
+    model : dict
+        :meth:`RingModel.describe` of the model.
+    shear : ShearSetup or None
+    """
+
+    kind: str
+    steps: tuple
+    states: np.ndarray
+    model: dict
+    shear: ShearSetup | None = None
+
+    def column(self, name: str) -> np.ndarray:
+        """One field of every step as an array."""
+        return np.array([getattr(s, name) for s in self.steps])
+
+    def to_dict(self) -> dict:
+        return {"kind": self.kind, "model": self.model,
+                "shear": None if self.shear is None else self.shear.to_dict(),
+                "steps": [asdict(s) for s in self.steps],
+                "states": np.asarray(self.states).tolist()}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> Ramp:
+        try:
+            steps = tuple(StepRecord(**s) for s in data["steps"])
+            shear = None if data.get("shear") is None else ShearSetup.from_dict(data["shear"])
+            return cls(data["kind"], steps, np.asarray(data["states"], dtype=float),
+                       data["model"], shear)
+        except (AttributeError, KeyError, TypeError, ValueError) as exc:
+            raise ConfigError(f"ramp record is malformed ({type(exc).__name__}: {exc})") \
+                from None
+
+    def to_json(self, path) -> Path:
+        return write_json_atomic(path, self.to_dict())
+
+    @classmethod
+    def from_json(cls, path) -> Ramp:
+        """The ramp of a JSON file of :meth:`to_json` (a study's ``bulk.json``)."""
+        data = read_json(path, "ramp file", "'multiscale study STUDY.toml' (its bulk.json)")
+        return cls.from_dict(data)
+
+
+@dataclass(frozen=True)
+class ContactNetwork:
+    """The contacts that carry a force: (disk, disk) and (disk, bond) pairs."""
+
+    pp: frozenset
+    pw: frozenset
+
+    @classmethod
+    def at(cls, model: RingModel, x, threshold_n: float) -> ContactNetwork:
+        """The network of ``model`` at ``x``: contacts with a force above ``threshold_n``."""
+        c = model.contacts(x, threshold_n=threshold_n)
+        return cls(frozenset((int(a), int(b)) for a, b in c["pp"]),
+                   frozenset((int(a), int(b)) for a, b in c["pw"]))
+
+    def changes_to(self, other: ContactNetwork) -> tuple[int, int]:
+        """``(broken, formed)``: contacts of ``self`` not in ``other``, and the reverse."""
+        return (len(self.pp - other.pp) + len(self.pw - other.pw),
+                len(other.pp - self.pp) + len(other.pw - self.pw))
+
+
+@dataclass(frozen=True, eq=False)
+class Equilibrium:
+    """What the relax step gives: the converged state under ``load``.
+
+    ``instabilities`` counts the pushes along unstable modes it took.
+    """
+
+    load: Load
+    relaxation: Relaxation
+    instabilities: int = 0
+
+    @property
+    def x(self) -> np.ndarray:
+        return self.relaxation.x
+
+
+@dataclass(frozen=True, eq=False)
+class Step:
+    """What the record step gives: the step's record, its contact network and its state."""
+
+    record: StepRecord
+    network: ContactNetwork
+    x: np.ndarray
+
+
+# --------------------------------------------------------------------- steps
+def relax_step(model: RingModel, x, load: Load, shear: ShearSetup | None = None,
+               force_tolerance_n: float = FORCE_TOLERANCE_N, max_steps: int = 2_000_000,
+               stability: bool = False, where: str = "") -> Equilibrium:
+    """Minimise under ``load`` from ``x``; with ``stability``, escape unstable equilibria.
+
+    After convergence the Hessian over the free coordinates is tested for a negative
+    curvature (:func:`multiscale.ring.checks.unstable_mode`); along one, the state is
+    pushed and minimised again, at most :data:`multiscale.ring.checks.MAX_ESCAPES` times.
+    """
+    kl = kernel_load(model, load, shear)
+    res = model.relax(x, kl, force_tolerance_n, max_steps=max_steps, where=where)
+    escapes = 0
+    if stability:
+        while escapes < MAX_ESCAPES:
+            mode = unstable_mode(model, res.x, kl)
+            if mode is None:
+                break
+            escapes += 1
+            log.info("%s: unstable equilibrium, pushed along its mode (%d)", where, escapes)
+            res = model.relax(res.x + mode, kl, force_tolerance_n, max_steps=max_steps,
+                              where=where)
+    return Equilibrium(load, res, escapes)
+
+
+def _load_work(before: StepRecord, load: Load, outer_area_mm2: float, cord_length_mm: float,
+               shear_displacement_mm: float, height_mm: float) -> float:
+    """Work of the load (N mm) from the state of ``before`` to the current one.
+
+    The trapezoidal rule in the load parameter: the mean pressure times ``-h dA_out``,
+    the mean tension times minus the cord's lengthening, the mean shear force times the
+    loaded segment's displacement.
+    """
+    return (-(load.pressure_mpa + before.pressure_mpa) / 2 * height_mm
+            * (outer_area_mm2 - before.outer_area_mm2)
+            - (load.cord_tension_n + before.cord_tension_n) / 2
+            * (cord_length_mm - before.cord_length_mm)
+            + (load.shear_force_n + before.shear_force_n) / 2
+            * (shear_displacement_mm - before.shear_displacement_mm))
+
+
+def record_step(model: RingModel, index: int, equilibrium: Equilibrium,
+                previous: Step | None = None, shear: ShearSetup | None = None,
+                contact_threshold_n: float = CONTACT_THRESHOLD_N) -> Step:
+    """Measure the converged state of ``equilibrium``, against ``previous`` (None: the first).
+
+    The first step of a ramp has no work, no dissipation and no network change.
+    """
+    x, load, res = equilibrium.x, equilibrium.load, equilibrium.relaxation
+    h = model.height_mm
+    cord_len, f = model.cord(x)
+    outer = model.outer_area(x)
+    u_int = res.internal_energy_nmm
+    disp = shear.displacement(x) if shear is not None else 0.0
+    network = ContactNetwork.at(model, x, contact_threshold_n)
+    if previous is None:
+        work, broken, formed, stored = 0.0, 0, 0, 0.0
+    else:
+        before = previous.record
+        work = _load_work(before, load, outer, cord_len, disp, h)
+        broken, formed = previous.network.changes_to(network)
+        stored = u_int - before.internal_energy_nmm
+    record = StepRecord(
+        step=index, pressure_mpa=load.pressure_mpa, cord_tension_n=load.cord_tension_n,
+        shear_force_n=load.shear_force_n, cord_fraction=f, cord_length_mm=cord_len,
+        pressure_equivalent_mpa=(load.pressure_mpa
+                                 + load.cord_tension_n * f / (model.ring.outer_radius * h)),
+        cavity_area_mm2=model.cavity_area(x), outer_area_mm2=outer,
+        shear_displacement_mm=disp, internal_energy_nmm=u_int, load_work_nmm=work,
+        dissipated_nmm=work - stored, n_pp=len(network.pp), n_pw=len(network.pw),
+        contacts_broken=broken, contacts_formed=formed, rearranged=bool(broken or formed),
+        fire_steps=res.n_steps, max_force_n=res.max_force_n,
+        instabilities=equilibrium.instabilities)
+    return Step(record, network, x)
+
+
+# -------------------------------------------------------------------- driver
+def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearSetup | None = None,
+                 kind: str = "bulk", force_tolerance_n: float = FORCE_TOLERANCE_N,
+                 contact_threshold_n: float = CONTACT_THRESHOLD_N, progress: bool = False,
+                 label: str = "", max_steps: int = 2_000_000,
+                 stability: bool = False) -> Ramp:
+    """Apply ``loads`` one after the other, each a FIRE minimisation from the last state.
+
+    Parameters
+    ----------
+    model : RingModel
+    loads : sequence of Load
+    x0 : (N + D, 2) array, optional
+        Start (default: the model's initial state).
+    shear : ShearSetup, optional
+        Needed for shear forces; fixes its two nodes.
+    kind : str
+        Recorded in the result.
+    force_tolerance_n : float
+        Convergence: the largest force on a node or disk below this (N).
+    contact_threshold_n : float
+        Contacts with a smaller force are not counted in the network.
+    progress : bool
+        Show a tqdm progress bar.
+    stability : bool
+        After each converged step, test the Hessian of the total potential
+        (:meth:`RingModel.stiffness_matrix`) for a negative curvature; if there is
+        one the state is an unstable equilibrium (a symmetric ring beyond its
+        buckling load): push it along that mode and minimise again
+        (:func:`relax_step`). Off here, on in the studies (``stability = true``):
+        about 0.04 s a step for the 7-particle ring (352 coordinates: 700 force
+        evaluations and one eigenpair), up to seconds when other processes compete
+        for the BLAS threads. Of 79 converged states of the 7-particle main job
+        checked, one was unstable: the ring pressurised at 0.02 MPa before shear.
+
+    Raises
+    ------
+    ConvergenceError, RingCollapseError
+        naming the step and the load.
+    """
+    x = model.initial_state() if x0 is None else np.array(x0, dtype=float)
+    iterator = loads
+    if progress:
+        from tqdm import tqdm
+
+        iterator = tqdm(loads, desc=label or kind, unit="step", leave=False)
+    steps: list[Step] = []
+    previous = None
+    for i, load in enumerate(iterator):
+        where = f"{label + ' ' if label else ''}{kind} step {i} ({load.describe()})"
+        equilibrium = relax_step(model, x, load, shear, force_tolerance_n, max_steps,
+                                 bool(stability), where)
+        previous = record_step(model, i, equilibrium, previous, shear, contact_threshold_n)
+        steps.append(previous)
+        x = previous.x
+    return Ramp(kind, tuple(s.record for s in steps), np.array([s.x for s in steps]),
+                model.describe(), shear)

@@ -1,0 +1,105 @@
+"""Relaxation of the ring under one load: the compiled FIRE 2.0 loop, run in checked chunks.
+
+:func:`relax` minimises the total potential of a :class:`multiscale.ring.model.RingModel`
+(also bound as :meth:`RingModel.relax`) from a state until the largest force on a node or
+disk is below a tolerance, and returns a :class:`Relaxation`.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from multiscale._validate import positive_length
+from multiscale.dem.fire import FireParams
+from multiscale.errors import ConvergenceError, ParameterError
+from multiscale.ring import _kernels as kern
+from multiscale.ring.loads import NO_LOAD, KernelLoad
+
+if TYPE_CHECKING:
+    from multiscale.ring.model import RingModel
+
+__all__ = ["FORCE_TOLERANCE_N", "Relaxation", "relax"]
+
+log = logging.getLogger(__name__)
+
+#: Default force tolerance (N) on the largest force on a node or disk.
+FORCE_TOLERANCE_N = 1e-6
+
+
+@dataclass(frozen=True, eq=False)
+class Relaxation:
+    """A converged minimisation.
+
+    Attributes
+    ----------
+    x : (n_nodes + n_disks, 2) array
+        Nodes then disk centres, mm.
+    energy_nmm : float
+        Total potential (internal energy plus load potentials), N mm.
+    parts : (6,) array
+        Its parts, named by :data:`multiscale.ring.model.PART_NAMES`, N mm.
+    n_steps : int
+        FIRE steps.
+    max_force_n : float
+        Largest force on a node or disk at the end, N.
+    """
+
+    x: np.ndarray
+    energy_nmm: float
+    parts: np.ndarray
+    n_steps: int
+    max_force_n: float
+
+    @property
+    def internal_energy_nmm(self) -> float:
+        """Stored elastic energy: bonds, hinges and contacts, N mm."""
+        return float(self.parts[:3].sum())
+
+
+def relax(model: RingModel, x, load: KernelLoad = NO_LOAD,
+          force_tolerance_n: float = FORCE_TOLERANCE_N,
+          max_steps: int = 2_000_000, fire: FireParams = FireParams(dt=0.1, dt_max_factor=10.0),
+          chunk: int = 50_000, where: str = "") -> Relaxation:
+    """FIRE-minimise from ``x`` under ``load`` until every force is below the tolerance.
+
+    Runs the compiled loop in chunks of ``chunk`` steps and checks the state between
+    chunks (:meth:`RingModel.check`), so a ring that collapses is stopped early.
+
+    Raises
+    ------
+    ConvergenceError
+        if the tolerance is not reached within ``max_steps`` steps.
+    RingCollapseError
+        if walls pass through walls or disks leave their cells.
+    """
+    tol = positive_length("force_tolerance_n", force_tolerance_n, ParameterError)
+    x = np.ascontiguousarray(x, dtype=float).reshape(-1, 2).copy()
+    args = model._args(load)
+    v = np.zeros_like(x)
+    dt = fire.dt / math.sqrt(model.stiffest_rate())
+    scalars = np.array([dt, fire.alpha_start])
+    counters = np.zeros(3, dtype=np.int64)
+    params = fire.kernel_array(dt)
+    f = np.zeros_like(x)
+    parts = np.zeros(kern.N_PARTS)
+    done = 0
+    while True:
+        energy, n, status, fmax = kern.ring_fire(x, v, scalars, counters, params, tol,
+                                                 min(chunk, max_steps - done), *args, f, parts)
+        done += int(n)
+        model.check(x, where=where)
+        if status == 0:
+            break
+        if status == 2 or done >= max_steps:
+            reason = "stuck (too many uphill steps)" if status == 2 else "step limit"
+            raise ConvergenceError(
+                f"{where or 'relaxation'}: FIRE did not converge ({reason} after {done} "
+                f"steps, largest force {fmax:.3g} N > tolerance {tol:g} N); raise max_steps "
+                "or the tolerance")
+    log.debug("%s: converged in %d FIRE steps, max force %.2g N", where, done, fmax)
+    return Relaxation(x, float(energy), parts.copy(), done, float(fmax))
