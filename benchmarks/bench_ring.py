@@ -76,7 +76,7 @@ def scaling(n_cells: int) -> dict:
 
 
 def main(argv):
-    spec = str(ROOT / "studies/packings/N7/packings.json:0")
+    spec = str(ROOT / "multiscale/data/packings/N7/packings.json:0")
     if len(argv) > 1 and not argv[1].startswith("--"):
         spec = argv[1]
     if not Path(spec.rpartition(":")[0] or spec).exists():

@@ -150,14 +150,13 @@ def test_bounded_work_is_reported_and_never_kept_as_jammed():
 def test_stored_enumeration_is_reproduced_trial_by_trial():
     """The committed unique 7-disk packings: each one's first trial, rerun from its
     seed, gives the same packing (positions to round-off)."""
-    from pathlib import Path
+    from importlib.resources import files
 
     from multiscale.dem.packing import read_packings
     from multiscale.dem.unique import same_configuration
     from multiscale.geometry.symmetry import polygon_symmetries
 
-    path = Path(__file__).resolve().parents[2] / "studies" / "packings" / "N7" / "packings.json"
-    stored = read_packings(path)
+    stored = read_packings(str(files("multiscale") / "data" / "packings" / "N7" / "packings.json"))
     symmetries = polygon_symmetries(CELL.centerline)
     for p in stored[:3]:
         r = jam(CELL, 7, seed=trial_seed(0, p.first_trial))

@@ -9,8 +9,8 @@ from multiscale.calibration import Calibration
 from multiscale.dem.packing import Packing, write_packings
 from multiscale.errors import ConfigError, ParameterError, RingCollapseError
 from multiscale.geometry import Ring
-from multiscale.ring.loads import Load, kernel_load
-from multiscale.ring.model import PART_NAMES, Fill, RingModel, Stiffness, packing_on_cell
+from multiscale.ring import PART_NAMES, Fill, Load, RingModel, Stiffness, kernel_load
+from multiscale.ring.fill import packing_on_cell
 
 
 def two_disk_packing(ring: Ring, radii=(11.0, 13.0)) -> Packing:
@@ -77,7 +77,7 @@ def test_forces_are_minus_the_gradient(packed, load):
 
 
 def test_shear_force_and_fixed_nodes(packed):
-    from multiscale.ring.loads import ShearSetup
+    from multiscale.ring import ShearSetup
 
     x = perturbed(packed)
     setup = ShearSetup.at(packed, x)
@@ -181,25 +181,3 @@ def test_collapse_is_detected(packed):
     with pytest.raises(RingCollapseError, match="step 4"):
         packed.check(crossed, where="step 4")
     packed.check(x)
-
-
-def test_the_enumerated_packings_are_found_from_any_directory(tmp_path, monkeypatch):
-    """The study files' ``studies/packings/N7/packings.json:0`` resolves outside the repo
-    (via the repository, and via the package data a ``pip install .`` ships)."""
-    from pathlib import Path
-
-    from multiscale.ring.model import _packaged_packings
-
-    monkeypatch.chdir(tmp_path)
-    model = RingModel.build(fill="studies/packings/N7/packings.json:0")
-    assert model.n_disks == 7 * model.ring.n_cells
-    assert model.packing_fraction == pytest.approx(0.6927, abs=1e-4)
-    for n, k, phi in [(6, 0, 0.6679), (6, 1, 0.6678), (7, 0, 0.6927)]:
-        shipped = _packaged_packings(Path(f"elsewhere/packings/N{n}/packings.json"))
-        assert shipped is not None and shipped.is_file()
-        repo = Path(__file__).parents[2] / f"studies/packings/N{n}/packings.json"
-        assert json.loads(shipped.read_text()) == json.loads(repo.read_text())
-        from multiscale.dem.packing import packing_from_spec
-
-        assert packing_from_spec(f"{shipped}:{k}").phi == pytest.approx(phi, abs=1e-4)
-    assert _packaged_packings(Path("packings/N99/packings.json")) is None

@@ -8,8 +8,16 @@ import pytest
 
 from multiscale.errors import RingCollapseError
 from multiscale.geometry import Ring
-from multiscale.ring.loads import Load, ShearSetup, bulk_loads, kernel_load, quasi_static
-from multiscale.ring.model import RingModel, Stiffness
+from multiscale.ring import (
+    Load,
+    RingModel,
+    ShearSetup,
+    Stiffness,
+    bulk_loads,
+    kernel_load,
+    quasi_static,
+    shear_loads,
+)
 
 
 def zero_modes(h):
@@ -170,8 +178,6 @@ def test_shear_loading_and_unloading_keeps_the_fixed_segment():
     pre = quasi_static(model, [Load(pressure_mpa=0.01)])
     x = pre.states[-1]
     setup = ShearSetup.at(model, x)
-    from multiscale.ring.loads import shear_loads
-
     ramp = quasi_static(model, shear_loads(0.01, 6.0, 3), x, shear=setup, kind="shear")
     states = ramp.states
     assert np.array_equal(states[:, list(setup.fixed_nodes)],
@@ -207,7 +213,7 @@ def test_the_stability_check_ignores_fixed_nodes_and_finite_difference_noise():
     has large negative eigenvalues (the fixed rows carry no force, the symmetrised matrix is
     meaningless there), the check on the free coordinates finds none; a stable pressurised
     ring is not pushed."""
-    from multiscale.ring.loads import _unstable_mode
+    from multiscale.ring.checks import unstable_mode
 
     ring = Ring(n_cells=8, outer_segments=2)
     model = RingModel.build(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=10.0))
@@ -215,7 +221,7 @@ def test_the_stability_check_ignores_fixed_nodes_and_finite_difference_noise():
     setup = ShearSetup.at(model, x)
     kl = kernel_load(model, Load(), setup)
     assert np.linalg.eigvalsh(model.stiffness_matrix(x, kl))[0] < -10.0
-    assert _unstable_mode(model, x, kl) is None
+    assert unstable_mode(model, x, kl) is None
     hinged = RingModel.build(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=100.0))
     ramp = quasi_static(hinged, [Load(pressure_mpa=1e-3)], stability=True)
     assert ramp.steps[0].instabilities == 0
