@@ -15,7 +15,7 @@ One VTU file per state (:func:`write_state_vtu`), an unstructured grid with
   ``kind``;
 - field data: the ``kind`` codes by name (below), and for the states of a ramp the step
   and its load (``step``, ``pressure_mpa``, ``cord_tension_n``, ``shear_force_n``,
-  ``pressure_equivalent_mpa``, ``TimeValue`` = the step).
+  ``pressure_equivalent_mpa``, ``shear_displacement_mm``, ``TimeValue`` = the step).
 
 ``kind`` is an integer code named in the field data of every file: one array per name,
 holding its code, ``point_kind_<name>`` for :data:`POINT_KINDS` (``wall_node`` 0,
@@ -228,8 +228,9 @@ def write_ramp_pvd(path, model, ramp, threshold_n: float = 1e-4) -> Path:
     """Write every step of ``ramp`` as a VTU file and a PVD collection of them at ``path``.
 
     The VTU files go into a folder named after the PVD file (``bulk.pvd`` ->
-    ``bulk/bulk_0000.vtu``, ...); time step k of the collection is step k of the ramp,
-    its ``displacement`` counted from step 0.
+    ``bulk/bulk_0000.vtu``, ...; files of an earlier, longer ramp there are removed);
+    time step k of the collection is step k of the ramp, its ``displacement`` counted
+    from step 0.
 
     Parameters
     ----------
@@ -248,6 +249,9 @@ def write_ramp_pvd(path, model, ramp, threshold_n: float = 1e-4) -> Path:
         The PVD file.
     """
     path = Path(path)
+    if path.suffix != ".pvd":
+        raise ParameterError(f"a PVD file's name ends in .pvd, got {str(path)!r} (its VTU "
+                             "files go into the folder of the same name without .pvd)")
     states = np.asarray(ramp.states, dtype=float)
     if len(states) != len(ramp.steps) or not len(states):
         raise ParameterError(f"the ramp has {len(ramp.steps)} step records and {len(states)} "
@@ -256,19 +260,26 @@ def write_ramp_pvd(path, model, ramp, threshold_n: float = 1e-4) -> Path:
     width = max(4, len(str(len(states) - 1)))
     root = ET.Element("VTKFile", type="Collection", version="0.1", byte_order="LittleEndian")
     collection = ET.SubElement(root, "Collection")
+    names = set()
     for record, x in zip(ramp.steps, states, strict=True):
         name = f"{folder.name}_{record.step:0{width}d}.vtu"
+        names.add(name)
         write_state_vtu(folder / name, model, x, threshold_n=threshold_n, reference=states[0],
                         field_data={
                             "step": record.step, "TimeValue": float(record.step),
                             "pressure_mpa": record.pressure_mpa,
                             "cord_tension_n": record.cord_tension_n,
                             "shear_force_n": record.shear_force_n,
-                            "pressure_equivalent_mpa": record.pressure_equivalent_mpa})
+                            "pressure_equivalent_mpa": record.pressure_equivalent_mpa,
+                            "shear_displacement_mm": record.shear_displacement_mm})
         ET.SubElement(collection, "DataSet", timestep=str(record.step), group="", part="0",
                       file=f"{folder.name}/{name}")
     ET.indent(root)
-    return _write_xml(path, ET.ElementTree(root))
+    written = _write_xml(path, ET.ElementTree(root))
+    for stale in folder.glob(f"{folder.name}_*.vtu"):  # steps of an earlier, longer ramp
+        if stale.name not in names and stale.stem[len(folder.name) + 1:].isdigit():
+            stale.unlink()
+    return written
 
 
 def read_ramp_pvd(path) -> list[tuple[float, Path]]:

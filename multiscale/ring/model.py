@@ -166,8 +166,12 @@ class RingModel:
         return float(u), parts, f
 
     # ------------------------------------------- relaxation, checks, Hessian
+    # functions of (model, x, ...) in their own modules, bound here as methods:
+    #: :func:`multiscale.ring.relax.relax`: FIRE-minimise from ``x`` under a load.
     relax = relax
+    #: :func:`multiscale.ring.checks.check_state`: raise for a state that cannot exist.
     check = check_state
+    #: :func:`multiscale.ring.checks.stiffness_matrix`: the finite-difference Hessian.
     stiffness_matrix = stiffness_matrix
 
     def stiffest_rate(self) -> float:

@@ -92,3 +92,11 @@ def test_malformed_and_missing_packing_paths():
         RingModel.build(fill="/nowhere/packings/N7/packings.json:0")
     with pytest.raises(ParameterError, match="has no packing file"):
         Fill.parse("disk:44").read_packing()
+
+
+def test_a_packing_with_a_negative_radius_is_refused(tmp_path):
+    """Issue 10: negative radii in a packings.json were taken as they were."""
+    ring = Ring()
+    path = write_packings(tmp_path / "packings.json", [one_disk_packing(ring, -15.0)])
+    with pytest.raises(ConfigError, match=r"disk 0 of packing 0 has radius -15\.0 mm"):
+        RingModel.build(ring, f"{path}:0")

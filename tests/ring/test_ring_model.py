@@ -130,6 +130,23 @@ def test_stiffness_from_calibration_file(tmp_path):
         Stiffness.default(k_theta_nmm_per_rad=-1.0)
 
 
+def test_stiffness_errors_name_the_value_and_its_unit():
+    """Issue 10: ``--k-pp -1`` said "must be a positive length in mm"."""
+    with pytest.raises(ParameterError, match=r"k_pp_n_per_mm must be > 0 N/mm, got -1\.0"):
+        Stiffness.default(k_pp_n_per_mm=-1.0)
+    with pytest.raises(ParameterError, match="wall_axial_rigidity_n must be > 0 N,"):
+        Stiffness.default(wall_axial_rigidity_n=0.0)
+    with pytest.raises(ParameterError, match="youngs_modulus_mpa must be > 0 MPa"):
+        Stiffness.default(youngs_modulus_mpa=-3.5e3)
+    with pytest.raises(ParameterError, match="unknown key.*'k_p'.*valid keys are"):
+        Stiffness.default(k_p=3.0)
+    record = Stiffness.default().to_dict()
+    with pytest.raises(ConfigError, match="stiffness record: unknown key.*'extra'"):
+        Stiffness.from_dict({**record, "extra": 1})
+    with pytest.raises(ConfigError, match="k_pb_n_per_mm must be > 0 N/mm"):
+        Stiffness.from_dict({**record, "k_pb_n_per_mm": -2.0})
+
+
 def test_wall_stiffness_from_rigidity_or_one_value():
     ring = Ring()
     st = Stiffness.default()

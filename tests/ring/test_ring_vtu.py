@@ -127,6 +127,11 @@ def test_a_ramp_is_a_pvd_time_series_of_every_step(ramp_and_model, tmp_path):
             assert np.abs(step["force"][walls]).min() > 0.0
             assert np.abs(step["force"][walls]).max() > 1.0
     assert np.all(steps[0]["displacement"] == 0.0)
+    # a shorter ramp into the same file leaves no steps of the longer one behind
+    short = type(ramp)(ramp.kind, ramp.steps[:2], ramp.states[:2], ramp.model)
+    write_ramp_pvd(pvd, model, short)
+    assert sorted(p.name for p in (tmp_path / "out" / "bulk").iterdir()) == [
+        "bulk_0000.vtu", "bulk_0001.vtu"]
 
 
 def test_bad_inputs_of_the_writers(ramp_and_model, tmp_path):
@@ -136,5 +141,7 @@ def test_bad_inputs_of_the_writers(ramp_and_model, tmp_path):
         write_state_vtu(tmp_path / "x.vtu", other, ramp.states[0])
     with pytest.raises(ParameterError, match="a state of this model has shape"):
         write_ramp_pvd(tmp_path / "x.pvd", other, ramp)
+    with pytest.raises(ParameterError, match="ends in .pvd"):
+        write_ramp_pvd(tmp_path / "bulk", model, ramp)
     with pytest.raises(ConfigError, match="PVD file .* cannot be read"):
         read_ramp_pvd(tmp_path / "missing.pvd")
