@@ -1,22 +1,81 @@
 """One interface for parallel work: in-process, local processes, or a Dask cluster.
 
-An executor maps a function over a list of argument tuples and yields
+An executor maps a function over an iterable of argument tuples and yields
 ``(index, result)`` as results arrive, in any order. Callers that need a result
-independent of the schedule order the results by index themselves.
+independent of the schedule order the results by index themselves. The tasks
+are drawn lazily, a bounded number in flight, so an iterable of 10^10 tasks
+costs no memory. Local worker processes die with the process that started them.
 """
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import logging
 import os
-from collections.abc import Callable, Iterator, Sequence
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 from multiscale.errors import ParameterError
 
-__all__ = ["DaskExecutor", "ProcessExecutor", "SerialExecutor", "make_executor"]
+__all__ = ["DaskExecutor", "ProcessExecutor", "SerialExecutor", "die_with_parent",
+           "make_executor"]
 
 log = logging.getLogger(__name__)
+
+#: ``prctl`` option of Linux: the signal this process gets when its parent dies.
+PR_SET_PDEATHSIG = 1
+#: How often (s) a worker's watchdog checks that its parent is alive.
+PARENT_POLL_S = 1.0
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # pragma: no cover - someone else's process of that id
+        return True
+    return True
+
+
+def _set_parent_death_signal() -> bool:
+    """Ask Linux to SIGKILL this process when its parent dies; False where not possible."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+        return libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0
+    except (OSError, AttributeError):  # pragma: no cover - no libc prctl
+        return False
+
+
+def _watch_parent(main_pid: int, parent_pid: int, poll_s: float) -> None:
+    while True:
+        time.sleep(poll_s)
+        if os.getppid() != parent_pid or not _alive(main_pid):
+            os._exit(1)
+
+
+def die_with_parent(main_pid: int, poll_s: float = PARENT_POLL_S) -> None:
+    """Make this (worker) process end when ``main_pid``, the process that started it, ends.
+
+    Two guards: Linux's parent-death signal (``prctl(PR_SET_PDEATHSIG, SIGKILL)``:
+    immediate), and a watchdog thread that exits when the parent changes (the
+    worker was re-parented) or ``main_pid`` is gone (every ``poll_s`` seconds;
+    everywhere). Used as the initializer of :class:`ProcessExecutor`'s workers, so
+    that a main process killed with SIGKILL leaves no worker computing for minutes.
+    """
+    _set_parent_death_signal()
+    parent = os.getppid()
+    if not _alive(main_pid):  # the main process died before the signal was armed
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(main_pid, parent, poll_s), daemon=True,
+                     name="watch-parent").start()
 
 
 class SerialExecutor:
@@ -25,7 +84,7 @@ class SerialExecutor:
     engine = "serial"
     workers = 1
 
-    def map_unordered(self, fn: Callable, tasks: Sequence[tuple]) -> Iterator[tuple[int, object]]:
+    def map_unordered(self, fn: Callable, tasks: Iterable[tuple]) -> Iterator[tuple[int, object]]:
         for i, args in enumerate(tasks):
             yield i, fn(*args)
 
@@ -34,15 +93,19 @@ class SerialExecutor:
 
 
 class ProcessExecutor:
-    """Local worker processes; at most ``2 * workers`` tasks in flight."""
+    """Local worker processes; at most ``2 * workers`` tasks in flight.
+
+    The workers die with this process (:func:`die_with_parent`).
+    """
 
     engine = "processes"
 
     def __init__(self, workers: int):
         self.workers = workers
-        self._pool = ProcessPoolExecutor(max_workers=workers)
+        self._pool = ProcessPoolExecutor(max_workers=workers, initializer=die_with_parent,
+                                         initargs=(os.getpid(),))
 
-    def map_unordered(self, fn: Callable, tasks: Sequence[tuple]) -> Iterator[tuple[int, object]]:
+    def map_unordered(self, fn: Callable, tasks: Iterable[tuple]) -> Iterator[tuple[int, object]]:
         pending = {}
         queue = iter(enumerate(tasks))
         for i, args in queue:
@@ -79,12 +142,24 @@ class DaskExecutor:
             raise ParameterError(f"cannot reach the Dask scheduler at {address!r}: {exc}") from None
         self.workers = max(1, len(self._client.scheduler_info().get("workers", {})))
 
-    def map_unordered(self, fn: Callable, tasks: Sequence[tuple]) -> Iterator[tuple[int, object]]:
+    def map_unordered(self, fn: Callable, tasks: Iterable[tuple]) -> Iterator[tuple[int, object]]:
+        """At most ``2 * workers`` tasks in flight, like :class:`ProcessExecutor`."""
         from distributed import as_completed
 
-        futures = {self._client.submit(fn, *args, pure=False): i for i, args in enumerate(tasks)}
-        for future in as_completed(futures):
-            yield futures[future], future.result()
+        queue = iter(enumerate(tasks))
+        index = {}
+        for i, args in queue:
+            index[self._client.submit(fn, *args, pure=False)] = i
+            if len(index) >= 2 * self.workers:
+                break
+        running = as_completed(list(index))
+        for future in running:
+            yield index.pop(future), future.result()
+            nxt = next(queue, None)
+            if nxt is not None:
+                new = self._client.submit(fn, *nxt[1], pure=False)
+                index[new] = nxt[0]
+                running.add(new)
 
     def close(self) -> None:
         self._client.close()

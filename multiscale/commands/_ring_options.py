@@ -2,9 +2,15 @@
 
 from __future__ import annotations
 
-from multiscale.ring.model import Stiffness
+from multiscale._validate import finite_number, positive
+from multiscale.errors import ParameterError
 
-__all__ = ["add_model_options", "stiffness_from_args"]
+__all__ = ["add_model_options", "check_model_options", "ramp_seconds", "stiffness_from_args"]
+
+#: The stiffness options, their ``Stiffness`` fields and units.
+STIFFNESS_OPTIONS = (("k_pp", "k_pp_n_per_mm", "N/mm"), ("k_pb", "k_pb_n_per_mm", "N/mm"),
+                     ("k_theta", "k_theta_nmm_per_rad", "N mm/rad"),
+                     ("wall", "wall_n_per_mm", "N/mm"))
 
 
 def add_model_options(p) -> None:
@@ -22,14 +28,45 @@ def add_model_options(p) -> None:
                                              "(default: E A / L from the calibration)")
     p.add_argument("--tolerance", type=float, default=1e-6,
                    help="force tolerance of every minimisation, N (default: %(default)s)")
-    p.add_argument("--progress", action="store_true", help="show progress bars")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
 
 
-def stiffness_from_args(args) -> Stiffness:
-    overrides = {"k_pp_n_per_mm": args.k_pp, "k_pb_n_per_mm": args.k_pb,
-                 "k_theta_nmm_per_rad": args.k_theta, "wall_n_per_mm": args.wall}
+def check_model_options(args) -> None:
+    """Refuse bad stiffness and tolerance options by their option names, before any work."""
+    for option, _, unit in STIFFNESS_OPTIONS:
+        value = getattr(args, option)
+        if value is None:
+            continue
+        name = f"--{option.replace('_', '-')}"
+        if option == "k_theta":
+            if finite_number(name, value) < 0.0:
+                raise ParameterError(f"{name} must be >= 0 {unit} (0: free hinges), got "
+                                     f"{value!r}")
+        else:
+            positive(name, value, unit)
+    positive("--tolerance", args.tolerance, "N")
+
+
+def stiffness_from_args(args):
+    """The :class:`~multiscale.ring.model.Stiffness` of the options (checked first)."""
+    from multiscale.ring.model import Stiffness
+
+    check_model_options(args)
+    overrides = {field: getattr(args, option) for option, field, _ in STIFFNESS_OPTIONS}
     overrides = {k: v for k, v in overrides.items() if v is not None}
     if args.calibration:
         return Stiffness.from_file(args.calibration, **overrides)
     return Stiffness.default(**overrides)
+
+
+#: Rough cost of one load step per disk of the ring, s, measured on the 2-core machine:
+#: a bulk step of the 7-particle ring (112 disks) takes ~7 ms, a shear step (stability
+#: check included) ~0.36 s and grows about as the square of the number of disks.
+BULK_SECONDS_PER_DISK = 6e-5
+SHEAR_SECONDS_PER_DISK2 = 2.9e-5
+
+
+def ramp_seconds(n_disks: int, bulk_steps: int = 0, shear_steps: int = 0) -> float:
+    """A rough wall time (s) of ``bulk_steps`` bulk and ``shear_steps`` shear load steps."""
+    n = max(int(n_disks), 1)
+    return bulk_steps * BULK_SECONDS_PER_DISK * n + shear_steps * SHEAR_SECONDS_PER_DISK2 * n * n

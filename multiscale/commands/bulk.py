@@ -7,13 +7,29 @@ import json
 __all__ = ["register"]
 
 
+def check_args(args) -> None:
+    """Refuse bad options and an unwritable ``--out`` before any work."""
+    from multiscale._validate import integer_at_least, positive
+    from multiscale.commands._ring_options import check_model_options
+    from multiscale.io.paths import check_output_file
+
+    if args.out:
+        check_output_file(args.out, "--out")
+    positive("--max-pressure", args.max_pressure, "MPa")
+    integer_at_least("--steps", args.steps, 1)
+    check_model_options(args)
+
+
 def _run(args) -> int:
-    from multiscale.commands._ring_options import stiffness_from_args
+    from multiscale.commands._common import start_message
+    from multiscale.commands._ring_options import ramp_seconds, stiffness_from_args
     from multiscale.config import ring_from_config
+    from multiscale.io.paths import save_or_fallback
     from multiscale.ring.loads import bulk_loads, quasi_static
     from multiscale.ring.model import Fill, RingModel
     from multiscale.studies.analysis import bulk_curve
 
+    check_args(args)
     ring = ring_from_config(args.config)
     model = RingModel.build(ring, Fill.parse(args.fill, seed=args.seed), stiffness_from_args(args))
     if args.load == "cord":
@@ -21,9 +37,12 @@ def _run(args) -> int:
         loads = bulk_loads(top, args.steps, not args.no_unload, kind="cord")
     else:
         loads = bulk_loads(args.max_pressure, args.steps, not args.no_unload)
+    start_message(args, f"{len(loads) - 1} {args.load} load steps to {args.max_pressure:g} MPa"
+                        f"{'' if args.no_unload else ' and back'}, {model.n_disks} disks",
+                  ramp_seconds(model.n_disks, bulk_steps=len(loads) - 1))
     ramp = quasi_static(model, loads, force_tolerance_n=args.tolerance, progress=args.progress)
     if args.out:
-        ramp.to_json(args.out)
+        save_or_fallback(args.out, ramp.to_json, "the ramp")
     bc = bulk_curve(model, ramp)
     e = model.stiffness.youngs_modulus_mpa
     rows = [{"step": s.step, "pressure_mpa": s.pressure_equivalent_mpa,

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 __all__ = ["register"]
 
@@ -27,11 +26,12 @@ def _summary(run) -> str:
 def _run(args) -> int:
     from multiscale.fem._output import plot_calibration, write_csv
     from multiscale.fem.calibrate import CalibrationConfig, calibrate
+    from multiscale.io.paths import check_output_file, save_or_fallback
 
+    out = check_output_file(args.out, "--out")
     config = CalibrationConfig.from_toml(args.config) if args.config else CalibrationConfig()
     run = calibrate(config, progress=args.progress)
-    out = Path(args.out)
-    run.calibration.to_json(out)
+    save_or_fallback(out, run.calibration.to_json, "the calibration record")
     stem = out.with_suffix("")
     plot_calibration({case: {"approach_mm": f.approach_mm, "force_n": f.force_n,
                              **f.summary()} for case, f in run.fits.items()},

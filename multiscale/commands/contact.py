@@ -41,7 +41,10 @@ def _run(args) -> int:
     from multiscale.fem._output import write_experiment
     from multiscale.fem.experiments import ContactSetup, contact_curve
     from multiscale.fem.materials import Material
+    from multiscale.io.paths import check_output_dir
 
+    if args.out:
+        check_output_dir(args.out, "--out")
     forces = parse_forces(args.forces)
     material = Material(args.youngs, args.poisson, args.plane)
     setup = ContactSetup(case=args.case, diameter_mm=args.diameter, thickness_mm=args.thickness,

@@ -23,7 +23,9 @@ def _run(args) -> int:
     from multiscale.config import ring_from_config
     from multiscale.dem.packing import packing_from_spec
     from multiscale.export import Bed, DiskFill, export_printable
+    from multiscale.io.paths import check_output_dir
 
+    check_output_dir(args.out, "--out")
     ring = ring_from_config(args.config)
     disks = None
     if args.fill is not None:

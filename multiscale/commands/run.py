@@ -7,7 +7,10 @@ __all__ = ["register"]
 
 def _run(args) -> int:
     from multiscale.commands.study import print_result
+    from multiscale.io.paths import check_output_dir
     from multiscale.studies.runner import default_study, run_study
+
+    check_output_dir(args.out, "--out")
 
     study = default_study(args.fill, quick=args.quick)
     print_result(run_study(study, args.out, progress=args.progress), args.json)

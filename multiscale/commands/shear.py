@@ -7,16 +7,65 @@ import json
 __all__ = ["register"]
 
 
+def check_window(f_min: float, f_max: float, max_force_n: float, steps: int) -> None:
+    """Refuse a G-fit window that is empty, reversed or outside the loading forces.
+
+    The loading forces are ``0, F/steps, ..., F`` (``F = --max-force``); the window must
+    hold at least two of them for a straight-line fit.
+    """
+    from multiscale._validate import finite_number
+    from multiscale.errors import ParameterError
+
+    f_min = finite_number("--window F_MIN", f_min)
+    f_max = finite_number("--window F_MAX", f_max)
+    hint = (f"give F_MIN < F_MAX within [0, {max_force_n:g}] N holding at least 2 of the "
+            f"{steps + 1} loading forces, e.g. --window {0.2 * max_force_n:g} "
+            f"{0.8 * max_force_n:g}")
+    if not f_min < f_max:
+        raise ParameterError(f"--window {f_min:g} {f_max:g} is reversed or empty (F_MIN must be "
+                             f"below F_MAX); {hint}")
+    forces = [max_force_n * i / steps for i in range(steps + 1)]
+    inside = sum(f_min <= f <= f_max for f in forces)
+    if inside < 2:
+        raise ParameterError(f"--window {f_min:g} {f_max:g} N holds {inside} of the loading "
+                             f"forces (0 to {max_force_n:g} N in {steps} steps), a fit needs 2; "
+                             f"{hint}")
+
+
+def check_args(args) -> None:
+    """Refuse bad options and an unwritable ``--out`` before any work."""
+    from multiscale._validate import integer_at_least, positive
+    from multiscale.commands._ring_options import check_model_options
+    from multiscale.io.paths import check_output_file
+
+    if args.out:
+        check_output_file(args.out, "--out")
+    positive("--pressure", args.pressure, "MPa")
+    positive("--max-force", args.max_force, "N")
+    integer_at_least("--steps", args.steps, 1)
+    integer_at_least("--pressure-steps", args.pressure_steps, 1)
+    check_window(args.window[0], args.window[1], args.max_force, args.steps)
+    check_model_options(args)
+
+
 def _run(args) -> int:
-    from multiscale.commands._ring_options import stiffness_from_args
+    from multiscale.commands._common import start_message
+    from multiscale.commands._ring_options import ramp_seconds, stiffness_from_args
     from multiscale.config import ring_from_config
+    from multiscale.errors import ParameterError
+    from multiscale.io.paths import save_or_fallback
     from multiscale.measure import shear_modulus
     from multiscale.ring.loads import ShearSetup, bulk_loads, quasi_static, shear_loads
     from multiscale.ring.model import Fill, RingModel
     from multiscale.studies.analysis import shear_curve
 
+    check_args(args)
     ring = ring_from_config(args.config)
     model = RingModel.build(ring, Fill.parse(args.fill, seed=args.seed), stiffness_from_args(args))
+    n_shear = args.steps * (1 if args.no_unload else 2)
+    start_message(args, f"{args.pressure_steps} pressure steps to {args.pressure:g} MPa, then "
+                        f"{n_shear} shear steps to {args.max_force:g} N, {model.n_disks} disks",
+                  ramp_seconds(model.n_disks, args.pressure_steps, n_shear))
     pre = quasi_static(model, bulk_loads(args.pressure, args.pressure_steps, unload=False),
                        force_tolerance_n=args.tolerance, progress=args.progress)
     start = pre.states[-1]
@@ -25,29 +74,29 @@ def _run(args) -> int:
     ramp = quasi_static(model, loads, start, shear=setup, kind="shear",
                         force_tolerance_n=args.tolerance, progress=args.progress)
     if args.out:
-        ramp.to_json(args.out)
+        save_or_fallback(args.out, ramp.to_json, "the ramp")
     sc = shear_curve(model, ramp)
     up = sc["up"]
     e = model.stiffness.youngs_modulus_mpa
+    g, why = float("nan"), ""
     try:
-        fit = shear_modulus(sc["force_n"][up], sc["strain"][up], sc["stress_mpa"][up],
-                            args.window[0], args.window[1])
-        g = fit.modulus
-    except Exception:  # noqa: BLE001 - reported as missing
-        g = float("nan")
+        g = shear_modulus(sc["force_n"][up], sc["strain"][up], sc["stress_mpa"][up],
+                          args.window[0], args.window[1]).modulus
+    except ParameterError as exc:  # e.g. every point of the window at one strain
+        why = str(exc)
     rows = [{"step": s.step, "force_n": s.shear_force_n, "strain": float(sc["strain"][i]),
              "stress_mpa": float(sc["stress_mpa"][i]), "rearranged": s.rearranged}
             for i, s in enumerate(ramp.steps)]
     summary = {"pressure_mpa": args.pressure, "pressure_over_E": args.pressure / e,
                "G_mpa": None if g != g else g, "G_over_E": None if g != g else g / e,
-               "steps": rows, "model": model.describe()}
+               "G_not_fitted": why or None, "steps": rows, "model": model.describe()}
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
         for r in rows:
             print(f"{r['step']:>4} F = {r['force_n']:>7.3f} N  strain {r['strain']:.4g}  "
                   f"{'*' if r['rearranged'] else ''}")
-        print(f"G/E = {summary['G_over_E']}")
+        print(f"G/E = {g / e:.4g}" if g == g else f"G/E not fitted: {why}")
     return 0
 
 

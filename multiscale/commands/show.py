@@ -10,12 +10,15 @@ __all__ = ["register"]
 def _run(args) -> int:
     from multiscale.dem.packing import read_packings
     from multiscale.figures.packings import gallery
+    from multiscale.io.paths import check_output_file, save_or_fallback
 
     out = Path(args.dir)
+    png = Path(args.png) if args.png else out / "gallery.png"
+    check_output_file(png, "--png" if args.png else "the gallery (DIR/gallery.png)")
     packings = read_packings(out / "packings.json")
-    path = gallery(packings, Path(args.png) if args.png else out / "gallery.png",
-                   title=f"{packings[0].n_disks if packings else 0} disks: {len(packings)} "
-                         "unique packings")
+    title = (f"{packings[0].n_disks if packings else 0} disks: {len(packings)} unique "
+             "packings")
+    path = save_or_fallback(png, lambda p: gallery(packings, p, title=title), "the gallery")
     print(f"wrote {path}")
     return 0
 

@@ -23,7 +23,10 @@ def print_result(result, as_json: bool) -> None:
 
 
 def _run(args) -> int:
+    from multiscale.io.paths import check_output_dir
     from multiscale.studies.runner import Study, run_study
+
+    check_output_dir(args.out, "--out")
 
     study = Study.from_toml(args.file)
     print_result(run_study(study, args.out, progress=args.progress), args.json)

@@ -23,6 +23,7 @@ from vertex i to vertex i + 1 of ``cell.vertices_mm``.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -34,13 +35,48 @@ from multiscale.io.json import read_json, write_json_atomic
 __all__ = ["Packing", "packing_from_spec", "read_packings", "write_packings"]
 
 
-def _int_pairs(values) -> np.ndarray:
-    return np.asarray(values, dtype=np.int64).reshape(-1, 2)
+def _converted(field: str, value, convert):
+    """``convert(value)``; a value that does not convert raises a ConfigError naming ``field``."""
+    try:
+        return convert(value)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"field {field!r} is malformed ({exc})") from None
+
+
+def _floats(shape):
+    return lambda v: np.asarray(v, dtype=float).reshape(shape)
+
+
+def _ints(shape):
+    return lambda v: np.asarray([] if v is None else v, dtype=np.int64).reshape(shape)
+
+
+def _bad(field: str, problem: str, values) -> ConfigError:
+    flat = np.asarray(values).ravel()
+    more = " ..." if flat.size > 6 else ""
+    return ConfigError(f"field {field!r} {problem} (got {flat[:6].tolist()}{more})")
+
+
+def _count(value) -> int:
+    if isinstance(value, bool) or int(value) != value:
+        raise ValueError(f"{value!r} is not an integer")
+    return int(value)
+
+
+def _check_indices(field: str, values: np.ndarray, upper: int, what: str) -> None:
+    if values.size and (values.min() < 0 or values.max() >= upper):
+        raise _bad(field, f"has {what} outside 0..{upper - 1}", values)
 
 
 @dataclass(frozen=True, eq=False)
 class Packing:
-    """A packing of disks in one convex cell (lengths in mm)."""
+    """A packing of disks in one convex cell (lengths in mm).
+
+    Checked at construction (a :class:`ConfigError` naming the field): finite
+    positions, finite radii > 0 (one per position), 0 <= phi <= 1, a cell of at
+    least 3 finite vertices and a finite wall thickness >= 0, a count >= 1, and
+    contact and rattler indices that name existing disks and walls.
+    """
 
     positions_mm: np.ndarray
     radii_mm: np.ndarray
@@ -55,18 +91,44 @@ class Packing:
     first_trial: int | None = None
 
     def __post_init__(self):
-        set_ = object.__setattr__
-        set_(self, "positions_mm", np.asarray(self.positions_mm, dtype=float).reshape(-1, 2))
-        set_(self, "radii_mm", np.asarray(self.radii_mm, dtype=float).reshape(-1))
-        set_(self, "cell_vertices_mm", np.asarray(self.cell_vertices_mm, dtype=float)
-             .reshape(-1, 2))
-        set_(self, "pp_contacts", _int_pairs([] if self.pp_contacts is None else self.pp_contacts))
-        set_(self, "pw_contacts", _int_pairs([] if self.pw_contacts is None else self.pw_contacts))
-        set_(self, "rattlers", np.asarray([] if self.rattlers is None else self.rattlers,
-                                          dtype=np.int64).reshape(-1))
-        if len(self.radii_mm) != len(self.positions_mm):
-            raise ConfigError(f"packing has {len(self.positions_mm)} positions but "
-                              f"{len(self.radii_mm)} radii")
+        for name, field, convert in (
+                ("positions_mm", "positions_mm", _floats((-1, 2))),
+                ("radii_mm", "radii_mm", _floats(-1)),
+                ("cell_vertices_mm", "cell.vertices_mm", _floats((-1, 2))),
+                ("pp_contacts", "contacts.particle_particle", _ints((-1, 2))),
+                ("pw_contacts", "contacts.particle_wall", _ints((-1, 2))),
+                ("rattlers", "rattlers", _ints(-1)),
+                ("phi", "phi", float), ("wall_thickness_mm", "cell.wall_thickness_mm", float),
+                ("pressure", "pressure", float), ("count", "count", _count)):
+            object.__setattr__(self, name, _converted(field, getattr(self, name), convert))
+        self._check()
+
+    def _check(self) -> None:
+        n = len(self.positions_mm)
+        if not np.all(np.isfinite(self.positions_mm)):
+            raise _bad("positions_mm", "must be finite numbers in mm", self.positions_mm)
+        if len(self.radii_mm) != n:
+            raise ConfigError(f"packing has {n} positions but {len(self.radii_mm)} radii; give "
+                              "one radius per disk (radii_mm) or radius_mm for all")
+        if not np.all(np.isfinite(self.radii_mm)) or np.any(self.radii_mm <= 0.0):
+            raise _bad("radii_mm", "must be finite and > 0 mm", self.radii_mm)
+        if not (np.isfinite(self.phi) and 0.0 <= self.phi <= 1.0):
+            raise _bad("phi", "must be a packing fraction in [0, 1]", self.phi)
+        if len(self.cell_vertices_mm) < 3 or not np.all(np.isfinite(self.cell_vertices_mm)):
+            raise _bad("cell.vertices_mm", "must be at least 3 finite [x, y] vertices in mm",
+                       self.cell_vertices_mm)
+        if not (np.isfinite(self.wall_thickness_mm) and self.wall_thickness_mm >= 0.0):
+            raise _bad("cell.wall_thickness_mm", "must be finite and >= 0 mm",
+                       self.wall_thickness_mm)
+        if not np.isfinite(self.pressure):
+            raise _bad("pressure", "must be finite", self.pressure)
+        if self.count < 1:
+            raise _bad("count", "must be an integer >= 1", self.count)
+        _check_indices("contacts.particle_particle", self.pp_contacts, n, "disks")
+        _check_indices("contacts.particle_wall", self.pw_contacts[:, 0], n, "disks")
+        _check_indices("contacts.particle_wall", self.pw_contacts[:, 1],
+                       len(self.cell_vertices_mm), "walls")
+        _check_indices("rattlers", self.rattlers, n, "disks")
 
     @property
     def n_disks(self) -> int:
@@ -97,25 +159,33 @@ class Packing:
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "packing") -> Packing:
+        """The packing of one ``packings.json`` entry; errors name ``source`` and the field."""
+        needs = "an entry needs phi, positions_mm, radii_mm or radius_mm, and cell"
         try:
+            for name, kind in (("", dict), ("cell", dict), ("contacts", dict)):
+                value = data if not name else data.get(name, {})
+                if not isinstance(value, kind):
+                    raise ConfigError(f"field {name or 'entry'!r} is not a JSON object (got "
+                                      f"{type(value).__name__}); {needs}")
+            positions = data["positions_mm"]
             radii = data.get("radii_mm")
             if radii is None:
-                radii = [data["radius_mm"]] * len(data["positions_mm"])
-            contacts = data.get("contacts", {})
-            cell = data["cell"]
+                radii = [data["radius_mm"]] * _converted("positions_mm", positions, len)
+            cell, contacts = data["cell"], data.get("contacts", {})
             return cls(
-                positions_mm=data["positions_mm"], radii_mm=radii, phi=float(data["phi"]),
+                positions_mm=positions, radii_mm=radii, phi=data["phi"],
                 cell_vertices_mm=cell["vertices_mm"],
-                wall_thickness_mm=float(cell.get("wall_thickness_mm", 0.0)),
-                pressure=float(data.get("pressure", 0.0)),
+                wall_thickness_mm=cell.get("wall_thickness_mm", 0.0),
+                pressure=data.get("pressure", 0.0),
                 pp_contacts=contacts.get("particle_particle", []),
                 pw_contacts=contacts.get("particle_wall", []),
-                rattlers=data.get("rattlers", []), count=int(data.get("count", 1)),
+                rattlers=data.get("rattlers", []), count=data.get("count", 1),
                 first_trial=data.get("first_trial"),
             )
-        except (KeyError, TypeError, ValueError) as exc:
-            raise ConfigError(f"{source} is malformed ({type(exc).__name__}: {exc}); it needs "
-                              "phi, positions_mm, radii_mm or radius_mm, and cell") from None
+        except ConfigError as exc:
+            raise ConfigError(f"{source}: {exc}") from None
+        except KeyError as exc:
+            raise ConfigError(f"{source}: field {exc.args[0]!r} is missing; {needs}") from None
 
 
 def write_packings(path: str | Path, packings) -> Path:
@@ -138,10 +208,16 @@ def packing_from_spec(spec: str) -> Packing:
     Without ``:K`` the densest packing (K = 0) is taken.
     """
     path, _, index = str(spec).rpartition(":")
-    if not path or not index.isdigit():
+    if not path or not re.fullmatch(r"\s*[+-]?\d+\s*", index):
+        if path and Path(path).is_file():
+            raise ConfigError(f"{spec!r}: the packing index {index!r} is not an integer; give "
+                              f"{path}:K with K = 0 (the densest), 1, ...")
         path, index = str(spec), "0"
-    packings = read_packings(path)
     k = int(index)
+    if k < 0:
+        raise ConfigError(f"{spec!r}: the packing index {k} is negative; K counts from 0 (the "
+                          f"densest packing): give {path}:0, {path}:1, ...")
+    packings = read_packings(path)
     if not 0 <= k < len(packings):
         raise ConfigError(f"{spec!r}: packing {k} does not exist; {path!r} holds "
                           f"{len(packings)} packings (0..{len(packings) - 1})")
