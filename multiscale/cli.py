@@ -108,7 +108,7 @@ def _drop_stdout() -> None:
     """Point stdout at /dev/null, so that the interpreter's last flush cannot fail again."""
     try:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-    except (OSError, ValueError):  # pragma: no cover - stdout without a descriptor
+    except (AttributeError, OSError, ValueError):  # stdout without a descriptor (tests)
         pass
 
 

@@ -212,12 +212,26 @@ def save_or_fallback(path: str | Path, write: Callable[[Path], object], what: st
                       "or give a writable path") from None
 
 
+#: Descriptors of the locks this process holds; a forked child closes its copies.
+_HELD_LOCKS: set[int] = set()
+_AT_FORK = []
+
+
+def _close_held_locks() -> None:
+    for fd in list(_HELD_LOCKS):
+        with contextlib.suppress(OSError):
+            os.close(fd)
+    _HELD_LOCKS.clear()
+
+
 @contextlib.contextmanager
 def output_lock(directory: str | Path, what: str = "run") -> Iterator[Path]:
     """Hold ``DIRECTORY/.lock`` (``fcntl.flock``) for the block; a second holder is refused.
 
     The lock dies with its process (the kernel releases it), so a killed run never
-    leaves a stale lock. Where ``fcntl`` does not exist (Windows) nothing is locked.
+    leaves a stale lock. Forked children (worker processes) close their copy of the
+    descriptor, so a lock never outlives the block in a worker. Where ``fcntl`` does
+    not exist (Windows) nothing is locked.
 
     Raises
     ------
@@ -231,7 +245,11 @@ def output_lock(directory: str | Path, what: str = "run") -> Iterator[Path]:
     except ImportError:  # pragma: no cover - not on POSIX
         yield lock
         return
-    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    if not _AT_FORK and hasattr(os, "register_at_fork"):
+        os.register_at_fork(after_in_child=_close_held_locks)
+        _AT_FORK.append(True)
+    fd = os.open(lock, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o644)
+    _HELD_LOCKS.add(fd)
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -246,4 +264,5 @@ def output_lock(directory: str | Path, what: str = "run") -> Iterator[Path]:
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
         yield lock
     finally:
+        _HELD_LOCKS.discard(fd)
         os.close(fd)
