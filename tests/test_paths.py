@@ -56,6 +56,8 @@ def test_a_new_directory_is_accepted_and_not_created(tmp_path):
     assert not (tmp_path / "a").exists()
     assert check_output_dir(tmp_path) == tmp_path
     assert list(tmp_path.iterdir()) == []  # the write probe left nothing
+    if Path("/dev/shm").is_dir():  # a real file system under /dev
+        check_output_dir("/dev/shm/multiscale-results")
 
 
 def test_a_file_where_a_directory_is_needed(tmp_path):

@@ -31,8 +31,10 @@ __all__ = [
     "save_or_fallback",
 ]
 
-#: File systems that hold no files of ours: writing there fails or does something else.
+#: File systems that hold no files of ours: writing there fails or does something else
+#: (a rename onto /dev/null would replace the device). /dev/shm is a real file system.
 VIRTUAL_ROOTS = (Path("/proc"), Path("/sys"), Path("/dev"))
+REAL_UNDER_VIRTUAL = (Path("/dev/shm"),)
 
 
 class OutputError(MultiscaleError):
@@ -44,10 +46,23 @@ def _reason(exc: OSError) -> str:
 
 
 def _virtual_root(path: Path) -> Path | None:
+    if any(path == real or real in path.parents for real in REAL_UNDER_VIRTUAL):
+        return None
     for root in VIRTUAL_ROOTS:
         if path == root or root in path.parents:
             return root
     return None
+
+
+def _refuse_virtual(path: Path, what: str, kind: str, example: str) -> Path:
+    """``path`` made absolute; one under /proc, /sys or /dev is refused."""
+    absolute = Path(os.path.abspath(path))
+    root = _virtual_root(absolute)
+    if root is not None:
+        raise OutputError(f"{what} {str(path)!r} is under {root}, a virtual file system that "
+                          f"holds no results; give a {kind} on disk, e.g. "
+                          f"{str(Path('results') / (path.name or example))!r}")
+    return absolute
 
 
 def _nearest_existing(path: Path) -> Path:
@@ -92,12 +107,7 @@ def check_output_dir(path: str | Path, what: str = "--out") -> Path:
         Under /proc, /sys or /dev; an existing file; an unwritable parent.
     """
     path = Path(path)
-    absolute = Path(os.path.abspath(path))
-    root = _virtual_root(absolute)
-    if root is not None:
-        raise OutputError(f"{what} {str(path)!r} is under {root}, a virtual file system that "
-                          f"holds no results; give a directory on disk, e.g. "
-                          f"{str(Path('results') / (path.name or 'run'))!r}")
+    absolute = _refuse_virtual(path, what, "directory", "run")
     if path.exists():
         if not path.is_dir():
             raise OutputError(f"{what} {str(path)!r} is a file, but a directory is needed; "
@@ -121,12 +131,7 @@ def check_output_file(path: str | Path, what: str = "--out") -> Path:
     OutputError
     """
     path = Path(path)
-    absolute = Path(os.path.abspath(path))
-    root = _virtual_root(absolute)
-    if root is not None:
-        raise OutputError(f"{what} {str(path)!r} is under {root}, a virtual file system that "
-                          f"holds no results; give a file on disk, e.g. "
-                          f"{str(Path('results') / (path.name or 'out.json'))!r}")
+    absolute = _refuse_virtual(path, what, "file", "out.json")
     if path.is_dir():
         raise OutputError(f"{what} {str(path)!r} is a directory, but a file is needed; give a "
                           f"file name, e.g. {str(path / ('out' + (path.suffix or '.json')))!r}")
