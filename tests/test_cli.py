@@ -175,7 +175,7 @@ def _cli(*argv):
     (["shear", "--window", "5", "5"], "--window 5 5 is reversed or empty"),
     (["shear", "--window", "50", "60"], "--window 50 60 N holds 0 of the loading forces"),
     (["shear", "--window", "2.1", "2.9"], "--window 2.1 2.9 N holds 0 of the loading forces"),
-    (["bulk", "--fill", f"{PACKING}:-1"], "the packing index -1 is negative"),
+    (["bulk", "--fill", f"{PACKING}:-1"], "there is no packing -1"),
     (["bulk", "--fill", f"{PACKING}:x"], "the packing index 'x' is not an integer"),
 ])
 def test_bad_options_are_refused_upfront_in_one_line_naming_the_fix(argv, expected):

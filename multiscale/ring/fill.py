@@ -136,16 +136,6 @@ class Fill:
             raise ConfigError(f"fill {self.packing!r}: there is no packing {index}; "
                               f"{str(resolved)!r} holds {len(packings)} ({held})")
         packing = packings[index]
-        radii = packing.radii_mm
-        bad = np.flatnonzero(~np.isfinite(radii) | (radii <= 0.0))
-        if len(bad):
-            j = int(bad[0])
-            raise ConfigError(f"fill {self.packing!r}: disk {j} of packing {index} has radius "
-                              f"{float(radii[j])!r} mm; radii must be > 0 mm (rewrite the file "
-                              "with 'multiscale enumerate')")
-        if not np.all(np.isfinite(packing.positions_mm)):
-            raise ConfigError(f"fill {self.packing!r}: packing {index} has positions that are "
-                              "not finite numbers")
         return packing
 
     def to_dict(self) -> dict:

@@ -1,6 +1,7 @@
 """Fills: the short forms, the packings shipped as package data, a user's own files, and
 the messages for a bad packing index."""
 
+import json
 from importlib.resources import files
 from pathlib import Path
 
@@ -97,6 +98,11 @@ def test_malformed_and_missing_packing_paths():
 def test_a_packing_with_a_negative_radius_is_refused(tmp_path):
     """Issue 10: negative radii in a packings.json were taken as they were."""
     ring = Ring()
-    path = write_packings(tmp_path / "packings.json", [one_disk_packing(ring, -15.0)])
-    with pytest.raises(ConfigError, match=r"disk 0 of packing 0 has radius -15\.0 mm"):
+    good = one_disk_packing(ring).to_dict()
+    good["radii_mm"] = [-15.0]
+    path = tmp_path / "packings.json"
+    path.write_text(json.dumps([good]))
+    with pytest.raises(ConfigError, match=r"radii_mm.*> 0 mm \(got \[-15\.0\]\)"):
         RingModel.build(ring, f"{path}:0")
+
+
