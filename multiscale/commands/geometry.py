@@ -16,6 +16,8 @@ def geometry_table(summary: dict) -> str:
         ("outer segments per cell", f"{p['outer_segments']}"),
         ("wall thickness / height", f"{p['wall_thickness']:g} / {p['height']:g} mm"),
         ("hinge thickness / length", f"{p['hinge_thickness']:g} / {p['hinge_length']:g} mm"),
+        ("hinge fillet / offset from node", f"{summary['hinge']['fillet_radius_mm']:g} / "
+                                            f"{summary['hinge']['offset_mm']:g} mm"),
         ("nodes / bonds / joints", f"{summary['n_nodes']} / {summary['n_bonds']} / "
                                    f"{summary['n_joints']}"),
         ("zero modes (rigidity matrix)", f"{summary['zero_modes']} "
@@ -27,11 +29,10 @@ def geometry_table(summary: dict) -> str:
         ("largest disk in a cell", f"{summary['largest_disk_mm']:.3f} mm"),
         ("cavity area", f"{summary['cavity_area_mm2']:.1f} mm2"),
     ]
-    rows += [(f"phi of one {d} mm disk", f"{phi:.3f}")
+    rows += [(f"phi of one {d} mm disk", "does not fit" if phi is None else f"{phi:.3f}")
              for d, phi in summary["single_disk_packing_fractions"].items()]
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
-
 
 
 def _run(args) -> int:

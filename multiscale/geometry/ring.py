@@ -13,17 +13,25 @@ counter-clockwise and is also the vertex order of its polygon.
 
 from __future__ import annotations
 
+import functools
+import math
 from dataclasses import asdict, dataclass
 from functools import cached_property
 
 import numpy as np
 
-from multiscale._validate import dataclass_from_mapping, integer_at_least, positive_length
+from multiscale._validate import (
+    dataclass_from_mapping,
+    integer_at_least,
+    nonnegative_length,
+    positive_length,
+)
 from multiscale.errors import GeometryError
+from multiscale.geometry.hinge import Hinge, Outline, hub_radii, smallest_offsets
 from multiscale.geometry.polygon import Cell, ConvexPolygon, polygon_area
 from multiscale.geometry.rigidity import rigidity_matrix, zero_mode_count
 
-__all__ = ["BOND_KINDS", "Ring"]
+__all__ = ["BOND_KINDS", "Ring", "default_hinge"]
 
 #: Names of the bond kinds, indexed by :attr:`Ring.bond_kinds`.
 BOND_KINDS = ("inner", "outer", "radial")
@@ -55,7 +63,13 @@ class Ring:
     height : float
         Height of walls and disks (out of plane), mm.
     hinge_thickness, hinge_length : float
-        Neck of the flexure hinge at every joint, mm (FEM and printing).
+        Neck of the flexure hinge at each end of every wall, mm (FEM and printing).
+    hinge_fillet_radius : float
+        Radius of the neck's fillets, mm (capped at the notch depth).
+    hinge_offset : float or None
+        Distance from the node to the start of each notch, mm; None: the smallest
+        that keeps every notch clear of the hub at every node (rounded up to 1 um).
+        The four make :attr:`hinge`, the one outline the FEM meshes and prints.
 
     Raises
     ------
@@ -71,6 +85,8 @@ class Ring:
     height: float = 10.0
     hinge_thickness: float = 0.6
     hinge_length: float = 3.0
+    hinge_fillet_radius: float = 0.5
+    hinge_offset: float | None = None
 
     def __post_init__(self):
         set_ = object.__setattr__
@@ -85,6 +101,11 @@ class Ring:
                     f"{name} = {value:g} mm is beyond the supported {_MAX_LENGTH_MM:g} mm"
                 )
             set_(self, name, value)
+        set_(self, "hinge_fillet_radius", nonnegative_length(
+            "hinge_fillet_radius", self.hinge_fillet_radius, GeometryError))
+        if self.hinge_offset is not None:
+            set_(self, "hinge_offset", nonnegative_length("hinge_offset", self.hinge_offset,
+                                                          GeometryError))
         if self.n_cells * self.outer_segments > 100_000:
             raise GeometryError(
                 f"n_cells * outer_segments = {self.n_cells * self.outer_segments} nodes on the "
@@ -100,18 +121,61 @@ class Ring:
                 f"hinge_thickness {self.hinge_thickness:g} mm is thicker than the wall "
                 f"({self.wall_thickness:g} mm); use hinge_thickness <= wall_thickness"
             )
-        shortest = float(np.min(self.bond_lengths))
-        if 2.0 * self.hinge_length >= shortest:
-            raise GeometryError(
-                f"hinge_length {self.hinge_length:g} mm is too long: the shortest wall is "
-                f"{shortest:.4g} mm and carries a hinge at each end (use hinge_length < "
-                f"{shortest / 2.0:.4g} mm)"
-            )
         # Building the cells validates convexity and the wall thickness.
         try:
             self.cells  # noqa: B018
         except GeometryError as exc:
             raise GeometryError(f"cell 0 of the ring: {exc}") from None
+        self._check_walls_leave_room()
+        self._check_hinges()
+
+    def _check_walls_leave_room(self) -> None:
+        """A cell's free region must be larger than the part of the cell its walls take."""
+        cell = self.cell
+        walls = cell.centerline.area - cell.free_area
+        if cell.free_area > walls:
+            return
+        lo, hi = 0.0, self.wall_thickness  # the thickest wall that leaves room
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            trial = Cell(cell.centerline, mid)
+            lo, hi = (mid, hi) if trial.free_area > cell.centerline.area - trial.free_area \
+                else (lo, mid)
+        raise GeometryError(
+            f"wall_thickness {self.wall_thickness:g} mm makes the cells smaller than their "
+            f"walls: a cell's free region is {cell.free_area:.4g} mm2 and its walls take "
+            f"{walls:.4g} mm2 (use wall_thickness < {lo:.4g} mm)")
+
+    def _check_hinges(self) -> None:
+        shortest = float(np.min(self.bond_lengths))
+        if 2.0 * self.hinge_length >= shortest:
+            raise GeometryError(
+                f"hinge_length {self.hinge_length:g} mm is too long: the shortest wall is "
+                f"{shortest:.4g} mm and carries a hinge at each end (use hinge_length < "
+                f"{shortest / 2.0:.4g} mm)")
+        if self.hinge_offset is not None:
+            least = float(np.max(self._smallest_offsets))
+            if self.hinge_offset < least - 1e-9:
+                raise GeometryError(
+                    f"hinge_offset {self.hinge_offset:g} mm puts a notch inside the hub where "
+                    f"the walls meet (use hinge_offset >= {least:.4g} mm, or leave it unset)")
+
+    def check_hinges_fit(self) -> None:
+        """Raise unless every wall holds its two hinges as drawn (FEM meshes, prints).
+
+        Each wall needs, from each node, the hinge's offset, the neck and its two fillets,
+        and t/2 of full wall between the two notches.
+        """
+        hinge, t = self.hinge, self.wall_thickness
+        lengths = self.bond_lengths
+        b = int(np.argmin(lengths))
+        if hinge.shortest_wall(t) > lengths[b] + 1e-12:
+            room = (lengths[b] - t / 2.0) / 2.0 - hinge.offset_mm - 2.0 * hinge.fillet(t)
+            raise GeometryError(
+                f"hinge_length {self.hinge_length:g} mm is too long to draw: wall {b} "
+                f"({lengths[b]:.4g} mm) carries at each end the hinge's offset "
+                f"{hinge.offset_mm:.4g} mm from the node, the neck and its fillets, with t/2 of "
+                f"full wall between (use hinge_length < {max(room, 0.0):.3g} mm)")
 
     # ------------------------------------------------------------ construction
     @classmethod
@@ -122,6 +186,47 @@ class Ring:
     def parameters(self) -> dict:
         """The constructor's parameters as a plain dict (for records and files)."""
         return asdict(self)
+
+    # ------------------------------------------------------------------- hinges
+    @cached_property
+    def _smallest_offsets(self) -> np.ndarray:
+        drawn = Hinge(self.hinge_thickness, self.hinge_length, self.hinge_fillet_radius, 0.0)
+        return smallest_offsets(self.nodes, self.bonds, self.wall_thickness,
+                                drawn.fillet(self.wall_thickness))
+
+    @cached_property
+    def hinge(self) -> Hinge:
+        """The flexure hinge at each end of every wall (:mod:`multiscale.geometry.hinge`)."""
+        offset = self.hinge_offset
+        if offset is None:
+            least = float(np.max(self._smallest_offsets))
+            if not np.isfinite(least):  # pragma: no cover - walls of a convex cell never align
+                raise GeometryError("two walls meet at too small an angle for a hinge to "
+                                    "clear the hub; use thinner walls")
+            offset = math.ceil(least * 1e3 - 1e-6) / 1e3
+        return Hinge(self.hinge_thickness, self.hinge_length, self.hinge_fillet_radius, offset)
+
+    @cached_property
+    def hub_radii(self) -> np.ndarray:
+        """Radius of the hub zone at each node, mm, shape (n_nodes,)."""
+        return _readonly(hub_radii(self.nodes, self.bonds, self.wall_thickness))
+
+    def wall_outline(self, bond: int) -> Outline:
+        """The outline of wall ``bond`` with its two hinges, in the ring's frame, mm."""
+        i, j = self.bonds[bond]
+        local = self.hinge.wall_outline(self.wall_thickness, float(self.bond_lengths[bond]))
+        return local.placed(self.nodes[i], self.nodes[j])
+
+    def hinge_outline(self, bond: int, end: int, length_mm: float | None = None) -> Outline:
+        """The outline of one end (0: first node, 1: second) of wall ``bond``, placed on it.
+
+        From the node to ``length_mm`` along the wall (default: the end of the notch).
+        """
+        nodes = self.bonds[bond] if end == 0 else self.bonds[bond][::-1]
+        t = self.wall_thickness
+        length = self.hinge.notch_end(t) if length_mm is None else float(length_mm)
+        return self.hinge.end_outline(t, length).placed(self.nodes[nodes[0]],
+                                                        self.nodes[nodes[1]])
 
     # ----------------------------------------------------------------- topology
     @property
@@ -256,8 +361,30 @@ class Ring:
         return self.cell.largest_disk_diameter
 
     def packing_fraction(self, diameters) -> float:
-        """Packing fraction of disks of the given diameters (mm) in one cell."""
-        return self.cell.packing_fraction(diameters)
+        """Packing fraction of disks of the given diameters (mm) in one cell.
+
+        Raises
+        ------
+        GeometryError
+            if a disk is larger than the largest that fits the cell, or the disks'
+            area exceeds the free area (phi > 1).
+        """
+        d = np.atleast_1d(np.asarray(diameters, dtype=float))
+        largest = self.largest_disk_diameter
+        if d.size and float(d.max()) > largest * (1.0 + 1e-9):
+            raise GeometryError(
+                f"a disk of {float(d.max()):g} mm does not fit a cell of this ring: the largest "
+                f"is {largest:.4g} mm")
+        phi = self.cell.packing_fraction(d)
+        if phi > 1.0:
+            raise GeometryError(
+                f"disks of {', '.join(f'{x:g}' for x in d)} mm fill {phi:.3f} of a cell's free "
+                f"area ({self.cell_free_area:.4g} mm2): more than the cell holds (phi > 1)")
+        return phi
+
+    def fits(self, diameter_mm: float) -> bool:
+        """Whether one disk of this diameter (mm) fits a cell."""
+        return float(diameter_mm) <= self.largest_disk_diameter * (1.0 + 1e-9)
 
     @property
     def cavity_area(self) -> float:
@@ -311,9 +438,17 @@ class Ring:
             "cell_free_area_mm2": self.cell_free_area,
             "largest_disk_mm": self.largest_disk_diameter,
             "cavity_area_mm2": self.cavity_area,
+            "hinge": self.hinge.to_dict(),
+            # None for a disk that does not fit a cell
             "single_disk_packing_fractions": {
-                f"{d:g}": self.packing_fraction(d)
+                f"{d:g}": self.packing_fraction(d) if self.fits(d) else None
                 for d in diameters_mm
             },
         }
+
+
+@functools.cache
+def default_hinge() -> Hinge:
+    """The hinge of the default :class:`Ring` (the design's)."""
+    return Ring().hinge
 
