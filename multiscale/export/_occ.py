@@ -10,7 +10,6 @@ from __future__ import annotations
 import contextlib
 import itertools
 import logging
-import math
 import os
 import sys
 from collections.abc import Iterator
@@ -66,7 +65,8 @@ def occ_model(name: str) -> Iterator[None]:
                 gmsh.model.setCurrent(previous)
 
 
-def _place(dim_tags, origin, angle: float) -> None:
+def place(dim_tags, origin, angle: float) -> None:
+    """Turn entities by ``angle`` (rad) about the z axis, then move the origin to ``origin``."""
     occ = gmsh.model.occ
     if angle:
         occ.rotate(dim_tags, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, angle)
@@ -76,46 +76,22 @@ def _place(dim_tags, origin, angle: float) -> None:
 def footprint_face(layout: HingeLayout, bonds=None) -> list[tuple[int, int]]:
     """Build the wall footprint (see :mod:`multiscale.export.hinges`) as a plane face at z = 0.
 
-    ``bonds`` (indices) limits it to those walls, their joints and their notches.
+    Every wall is its outline with a hinge at each end
+    (:meth:`multiscale.geometry.Ring.wall_outline`, the outline the FEM meshes too),
+    fused with a disk of radius t/2 at every node. ``bonds`` (indices) limits it to
+    those walls and their nodes.
     """
     occ, ring = gmsh.model.occ, layout.ring
     w = layout.half_width
     bonds = np.arange(ring.n_bonds) if bonds is None else np.unique(np.asarray(bonds))
     nodes = np.unique(ring.bonds[bonds])
-    walls = []
-    for b in bonds:
-        i, j = ring.bonds[b]
-        p, q = ring.nodes[i], ring.nodes[j]
-        tag = occ.addRectangle(0.0, -w, 0.0, float(ring.bond_lengths[b]), 2.0 * w)
-        _place([(2, tag)], p, math.atan2(q[1] - p[1], q[0] - p[0]))
-        walls.append((2, tag))
+    walls = [(2, ring.wall_outline(int(b)).to_occ(occ)[0]) for b in bonds]
     walls += [(2, occ.addDisk(float(x), float(y), 0.0, w, w)) for x, y in ring.nodes[nodes]]
     face, _ = occ.fuse(walls[:1], walls[1:])
-    if layout.has_notches:
-        face, _ = occ.cut(face, _notches(layout, bonds))
     if len(face) != 1:
         raise GeometryError(f"the wall footprint came out as {len(face)} pieces instead of one; "
                             "check wall_thickness and the radii")
     return face
-
-
-def _notches(layout: HingeLayout, bonds) -> list[tuple[int, int]]:
-    occ, ring = gmsh.model.occ, layout.ring
-    half_neck = ring.hinge_thickness / 2.0
-    reach, length, r = layout.notch_reach, layout.notch_length, layout.fillet
-    out = []
-    for b in bonds:
-        i, j = ring.bonds[b]
-        p, q = ring.nodes[i], ring.nodes[j]
-        angle = math.atan2(q[1] - p[1], q[0] - p[0])
-        s_i, s_j = layout.notch_starts[b]
-        for start in (s_i, float(ring.bond_lengths[b]) - s_j - length):
-            for y0 in (half_neck, -reach):
-                tag = occ.addRectangle(start, y0, 0.0, length, reach - half_neck,
-                                       roundedRadius=r)
-                _place([(2, tag)], p, angle)
-                out.append((2, tag))
-    return out
 
 
 def polygon_face(points: np.ndarray) -> int:

@@ -27,8 +27,8 @@ from multiscale._validate import nonnegative_length, positive_length
 from multiscale.errors import ParameterError
 from multiscale.export.hinges import HingeLayout
 
-__all__ = ["Bed", "Fit", "arc_outline", "fit_on_bed", "pack_plates", "split_into_arcs",
-           "walls_outline"]
+__all__ = ["Bed", "Fit", "arc_outline", "fit_on_bed", "pack_plates", "smallest_box",
+           "split_into_arcs", "walls_outline"]
 
 
 @dataclass(frozen=True)
@@ -96,11 +96,8 @@ def _rotated_box(points: np.ndarray, angle: float) -> tuple[tuple[float, float],
                                                           float((lo[1] + hi[1]) / 2))
 
 
-def fit_on_bed(points: np.ndarray, bed: Bed) -> Fit | None:
-    """How to turn an outline (P, 2) so it fits ``bed``; None if no turn does.
-
-    Among the turns that fit, the one with the smallest bounding box is taken.
-    """
+def _turns(points: np.ndarray) -> list[Fit]:
+    """The candidate turns of an outline (P, 2): along each hull edge and 90 degrees on."""
     points = np.asarray(points, dtype=float)
     hull = points[ConvexHull(points).vertices]
     edges = np.roll(hull, -1, axis=0) - hull
@@ -108,15 +105,29 @@ def fit_on_bed(points: np.ndarray, bed: Bed) -> Fit | None:
     for e in edges:
         a = -math.atan2(e[1], e[0])
         angles.update({a, a + math.pi / 2.0})
-    width, depth = bed.usable
+    return [Fit(angle, *_rotated_box(hull, angle)) for angle in sorted(angles)]
+
+
+def _smallest(fits: list[Fit]) -> Fit | None:
     best = None
-    for angle in sorted(angles):
-        size, centre = _rotated_box(hull, angle)
-        if size[0] <= width and size[1] <= depth:
-            fit = Fit(angle, size, centre)
-            if best is None or size[0] * size[1] < best.size[0] * best.size[1] - 1e-9:
-                best = fit
+    for fit in fits:
+        if best is None or fit.size[0] * fit.size[1] < best.size[0] * best.size[1] - 1e-9:
+            best = fit
     return best
+
+
+def fit_on_bed(points: np.ndarray, bed: Bed) -> Fit | None:
+    """How to turn an outline (P, 2) so it fits ``bed``; None if no turn does.
+
+    Among the turns that fit, the one with the smallest bounding box is taken.
+    """
+    width, depth = bed.usable
+    return _smallest([f for f in _turns(points) if f.size[0] <= width and f.size[1] <= depth])
+
+
+def smallest_box(points: np.ndarray) -> Fit:
+    """The turn of an outline (P, 2) with the smallest bounding box, bed or not."""
+    return _smallest(_turns(points))
 
 
 def _dilated(points: np.ndarray, radius: float, n: int = 32) -> np.ndarray:

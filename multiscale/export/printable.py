@@ -17,10 +17,15 @@ the DEM and FEM use:
 - ``disk`` (or ``disk_<d>mm``): a cylinder of the packing's diameter minus the
   clearance, height h; expected volume ``pi r^2 h``.
 
-Layouts: ``assembled`` writes the parts in the ring's frame (the arcs fit
-together, the 3MF has a disk in every cell at its jammed position); ``plate``
-turns each part to fit the bed and centres it there, and the 3MF files are the
-beds (plates) with every copy to print.
+Every per-part file (STL, STEP) is written as the part would be printed: turned
+to the orientation of smallest bounding box that fits the bed
+(:func:`~multiscale.export.layout.fit_on_bed`), centred on the bed, standing on
+z = 0, so that a slicer opening the file as written can slice it. A part that
+fits no turn (the whole ring on a small bed) is turned to its smallest box and
+centred all the same (:attr:`WrittenFile.fits_bed` is False). The layout chooses
+the 3MF files: ``assembled`` puts the parts back in the ring's frame for viewing
+(the arcs fit together, a disk in every cell at its jammed position); ``plate``
+writes the beds (plates) with every copy to print.
 """
 
 from __future__ import annotations
@@ -47,6 +52,7 @@ from multiscale.export.layout import (
     arc_outline,
     fit_on_bed,
     pack_plates,
+    smallest_box,
     split_into_arcs,
     walls_outline,
 )
@@ -86,13 +92,18 @@ class JointSpec:
 
 @dataclass(frozen=True, eq=False)
 class PrintedPart:
-    """A part as printed: its mesh (in the layout's frame), volumes and copies."""
+    """A part as printed: its mesh (placed on the bed), volumes and copies.
+
+    ``placement`` (4, 4) is the rigid motion from the ring's frame (or, for a disk,
+    from its centre) to the bed; ``fit`` is None when the part fits no turn on the bed.
+    """
 
     name: str
     vertices: np.ndarray
     faces: np.ndarray
     occ_volume_mm3: float
     expected_volume_mm3: float
+    placement: np.ndarray
     copies: int = 1
     fit: Fit | None = None
 
@@ -107,6 +118,7 @@ class WrittenFile:
     bbox_min: tuple[float, float, float]
     bbox_max: tuple[float, float, float]
     objects: int = 1
+    fits_bed: bool = True
 
     @property
     def size(self) -> tuple[float, float, float]:
@@ -115,7 +127,11 @@ class WrittenFile:
 
 @dataclass(frozen=True)
 class ExportResult:
-    """What :func:`export_printable` did."""
+    """What :func:`export_printable` did.
+
+    ``placements[part]`` (4, 4) is the rigid motion from the ring's frame (a disk: from
+    its centre) to the bed, as the part's STL and STEP files are written.
+    """
 
     files: list[WrittenFile]
     layout: str
@@ -123,14 +139,16 @@ class ExportResult:
     ring_fits_bed: bool
     arcs: list[tuple[int, int]] = field(default_factory=list)
     seconds: float = 0.0
+    placements: dict[str, np.ndarray] = field(default_factory=dict)
 
     def messages(self) -> list[str]:
         """Sentences for the user about the bed."""
         if self.ring_fits_bed:
             return [f"the ring fits the bed {self.bed}"]
         counts = ", ".join(str(c) for _, c in self.arcs)
-        return [f"the ring does not fit the bed {self.bed}: also written as {len(self.arcs)} "
-                f"arcs of {counts} cells, joined by lap joints with pins"]
+        return [f"the ring does not fit the bed {self.bed}: the walls' files are centred on it "
+                f"but larger; also written as {len(self.arcs)} arcs of {counts} cells, joined "
+                "by lap joints with pins, each placed on the bed"]
 
 
 # ------------------------------------------------------------------- solids
@@ -163,7 +181,7 @@ def _arc(hinges: HingeLayout, first: int, count: int, joint: JointSpec) -> int:
         b = ring.radial_bond(cell)
         p, q = ring.nodes[ring.bonds[b]]
         tag = occ.addRectangle(0.0, -1.04 * w, 0.0, float(ring.bond_lengths[b]), 2.08 * w)
-        _occ._place([(2, tag)], p, math.atan2(q[1] - p[1], q[0] - p[0]))
+        _occ.place([(2, tag)], p, math.atan2(q[1] - p[1], q[0] - p[0]))
         return [(2, tag)]
 
     big = 1.25 * ring.outer_radius
@@ -202,19 +220,20 @@ def _placed(volume: int, placement: np.ndarray) -> None:
 
 # ------------------------------------------------------------------ export
 def _build(name: str, builder: Callable[[], int], expected: float, out: Path,
-           formats: Sequence[str], placement: np.ndarray | None, copies: int,
+           formats: Sequence[str], placement: np.ndarray, copies: int,
            fit: Fit | None, written: list[WrittenFile]) -> PrintedPart:
     started = time.perf_counter()
+    fits = fit is not None
     with _occ.occ_model(name):
         volume = builder()
         occ_volume = _occ.volume_of(volume)
-        if placement is not None:
-            _placed(volume, placement)
+        _placed(volume, placement)
         if "step" in formats:
             path = out / f"{name}.step"
             _occ.write_step(path)
             box = gmsh.model.occ.getBoundingBox(3, volume)
-            written.append(WrittenFile(path, name, occ_volume, tuple(box[:3]), tuple(box[3:])))
+            written.append(WrittenFile(path, name, occ_volume, tuple(box[:3]), tuple(box[3:]),
+                                       fits_bed=fits))
         vertices, faces = _occ.surface_mesh(volume)
     check = check_mesh(vertices, faces, expected)
     problems = check.problems()
@@ -222,11 +241,12 @@ def _build(name: str, builder: Callable[[], int], expected: float, out: Path,
         raise GeometryError(f"the mesh of part {name!r} is not printable: {'; '.join(problems)}")
     if "stl" in formats:
         path = write_stl(out / f"{name}.stl", vertices, faces, name)
-        written.append(WrittenFile(path, name, check.volume_mm3, check.bbox_min, check.bbox_max))
+        written.append(WrittenFile(path, name, check.volume_mm3, check.bbox_min, check.bbox_max,
+                                   fits_bed=fits))
     logger.info("part %s: %d triangles, volume %.6g mm3 (expected %.6g, OCC %.6g) in %.1f s",
                 name, len(faces), check.volume_mm3, expected, occ_volume,
                 time.perf_counter() - started)
-    return PrintedPart(name, vertices, faces, occ_volume, expected, copies, fit)
+    return PrintedPart(name, vertices, faces, occ_volume, expected, placement, copies, fit)
 
 
 def _write_3mf(path: Path, parts: list[tuple[PrintedPart, list[np.ndarray]]], label: str,
@@ -252,9 +272,16 @@ def _shift(x: float, y: float) -> np.ndarray:
     return out
 
 
+def _on_bed(points: np.ndarray, bed: Bed) -> tuple[Fit | None, np.ndarray]:
+    """The fit of an outline on ``bed`` (None if none) and the placement that prints it:
+    turned to its smallest box that fits (or its smallest box), centred on the bed."""
+    fit = fit_on_bed(points, bed)
+    return fit, (fit or smallest_box(points)).placement(bed)
+
+
 def export_printable(ring: Ring, out_dir: str | Path, disks: DiskFill | None = None, *,
                      formats: Sequence[str] = FORMATS, layout: str = "assembled",
-                     bed: Bed | None = None, fillet_radius_mm: float = 0.5) -> ExportResult:
+                     bed: Bed | None = None) -> ExportResult:
     """Build the printable parts of ``ring`` (and its disks) and write them to ``out_dir``.
 
     Parameters
@@ -266,10 +293,12 @@ def export_printable(ring: Ring, out_dir: str | Path, disks: DiskFill | None = N
         The disks of every cell; without them only the walls are written.
     formats : sequence of {"stl", "3mf", "step"}
     layout : {"assembled", "plate"}
+        Which 3MF files: the ring assembled (for viewing) or the plates to print. The
+        STL and STEP files are placed on the bed in both.
     bed : Bed
         Default: the Prusa i3 MK3S, 250 x 210 mm.
-    fillet_radius_mm : float
-        Fillet radius at the ends of each hinge neck.
+
+    The hinges are the ring's (:attr:`multiscale.geometry.Ring.hinge`).
 
     Raises
     ------
@@ -287,8 +316,8 @@ def export_printable(ring: Ring, out_dir: str | Path, disks: DiskFill | None = N
     if layout not in LAYOUTS:
         raise ParameterError(f"unknown layout {layout!r}; choose assembled or plate")
     bed = Bed() if bed is None else bed
-    hinges = HingeLayout(ring, fillet_radius_mm)
-    fits = fit_on_bed(walls_outline(hinges), bed)
+    hinges = HingeLayout(ring)
+    fits, walls_placement = _on_bed(walls_outline(hinges), bed)
     arcs = [] if fits is not None else split_into_arcs(hinges, bed)
     disk_sizes = {}
     if disks is not None:
@@ -304,40 +333,44 @@ def export_printable(ring: Ring, out_dir: str | Path, disks: DiskFill | None = N
     joint = JointSpec.of(ring)
 
     walls = _build("walls", lambda: _walls(hinges), hinges.wall_volume, out, formats,
-                   fits.placement(bed) if plate and fits else None, 1, fits, written)
+                   walls_placement, 1, fits, written)
     arc_parts = []
     for k, (first, count) in enumerate(arcs):
-        fit = fit_on_bed(arc_outline(hinges, first, count), bed)
+        fit, placement = _on_bed(arc_outline(hinges, first, count), bed)
         expected = (count / ring.n_cells * hinges.wall_volume
                     + 2.0 * (joint.pin_volume - joint.socket_volume))
         arc_parts.append(_build(
             f"arc_{k + 1}", lambda first=first, count=count: _arc(hinges, first, count, joint),
-            expected, out, formats, fit.placement(bed) if plate else None, 1, fit, written))
+            expected, out, formats, placement, 1, fit, written))
     disk_parts = []
     for name, ds in disk_sizes.items():
         d = float(np.mean(ds))
         disk_parts.append(_build(
             name, lambda d=d: _disk(d, ring.height), math.pi * d * d / 4.0 * ring.height, out,
-            formats, _shift(bed.width_mm / 2.0, bed.depth_mm / 2.0) if plate else None,
-            len(ds) * ring.n_cells, Fit(0.0, (d, d), (0.0, 0.0)), written))
+            formats, _shift(bed.width_mm / 2.0, bed.depth_mm / 2.0), len(ds) * ring.n_cells,
+            Fit(0.0, (d, d), (0.0, 0.0)) if d <= min(bed.usable) else None, written))
 
     if "3mf" in formats:
         names = disks.part_names() if disks is not None else []
         centres = disks.centres_in_ring(ring) if disks is not None else np.zeros((0, 0, 2))
-        disk_placements = [(p, [_shift(*centres[c, j]) for c in range(ring.n_cells)
+        # back from the bed to the ring's frame
+        disk_placements = [(p, [_shift(*centres[c, j]) @ np.linalg.inv(p.placement)
+                                for c in range(ring.n_cells)
                                 for j in range(len(names)) if names[j] == p.name])
                            for p in disk_parts]
         if not plate:
-            _write_3mf(out / "assembled.3mf", [(walls, [np.eye(4)]), *disk_placements],
+            _write_3mf(out / "assembled.3mf",
+                       [(walls, [np.linalg.inv(walls.placement)]), *disk_placements],
                        "assembled", written)
             if arc_parts:
                 _write_3mf(out / "assembled_arcs.3mf",
-                           [*((a, [np.eye(4)]) for a in arc_parts), *disk_placements],
-                           "assembled arcs", written)
+                           [*((a, [np.linalg.inv(a.placement)]) for a in arc_parts),
+                            *disk_placements], "assembled arcs", written)
         else:
             _write_plates(out, [walls] if fits else arc_parts, disk_parts, bed, written)
+    placements = {p.name: p.placement for p in [walls, *arc_parts, *disk_parts]}
     return ExportResult(written, layout, bed, fits is not None, arcs,
-                        time.perf_counter() - started)
+                        time.perf_counter() - started, placements)
 
 
 def _write_plates(out: Path, big: list[PrintedPart], small: list[PrintedPart], bed: Bed,

@@ -163,6 +163,31 @@ class Outline:
             curves = [c.reversed() for c in reversed(curves)]
         return Outline(tuple(curves))
 
+    def to_occ(self, occ, z: float = 0.0) -> tuple[int, dict[str, list[int]]]:
+        """Draw the outline as a plane surface in a gmsh OpenCASCADE kernel ``occ``
+        (``gmsh.model.occ``, passed in: this module does not import gmsh).
+
+        Returns the surface's tag and, for each name, the tags of its curves. The arcs'
+        centre points are removed once the surface is built (no stray mesh nodes).
+        """
+        first = occ.addPoint(*self.curves[0].start, z)
+        start, tags, centres = first, [], []
+        for k, curve in enumerate(self.curves):
+            end = first if k == len(self.curves) - 1 else occ.addPoint(*curve.end, z)
+            if isinstance(curve, Arc):
+                centres.append(occ.addPoint(*curve.centre, z))
+                tags.append(occ.addCircleArc(start, centres[-1], end))
+            else:
+                tags.append(occ.addLine(start, end))
+            start = end
+        surface = occ.addPlaneSurface([occ.addCurveLoop(tags)])
+        if centres:
+            occ.remove([(0, c) for c in centres])
+        named: dict[str, list[int]] = {}
+        for curve, tag in zip(self.curves, tags, strict=True):
+            named.setdefault(curve.name, []).append(tag)
+        return surface, named
+
     def placed(self, origin, toward) -> Outline:
         """The outline with its local x axis from ``origin`` toward the point ``toward``
         and its y axis 90 degrees counter-clockwise from it (a rigid motion)."""

@@ -51,6 +51,12 @@ def file_of(result, name):
     return matches[0]
 
 
+def in_ring_frame(result, part, vertices):
+    """Vertices (V, 3) of a part's file, placed on the bed, moved back to the ring's frame."""
+    inverse = np.linalg.inv(result.placements[part])
+    return vertices @ inverse[:3, :3].T + inverse[:3, 3]
+
+
 def section_points(vertices, faces, origin, normal, z):
     """Points where the plane (origin, normal) cuts the mesh's edges at height z.
 

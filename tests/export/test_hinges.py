@@ -26,8 +26,8 @@ def test_closed_form_area_matches_the_occ_face(ring):
 
 
 def test_notch_area_and_necks_without_notch():
-    ring = Ring(n_cells=4)
-    layout = HingeLayout(ring, fillet_radius=0.5)
+    ring = Ring(n_cells=4, hinge_fillet_radius=0.5)
+    layout = HingeLayout(ring)
     d = (2.0 - 0.6) / 2
     assert layout.notch_area == pytest.approx(d * 4.0 - 2 * (1 - math.pi / 4) * 0.25)
     flat = HingeLayout(Ring(n_cells=4, hinge_thickness=2.0))
@@ -35,8 +35,8 @@ def test_notch_area_and_necks_without_notch():
 
 
 def test_hinges_too_long_for_the_walls_is_one_clear_error():
-    with pytest.raises(GeometryError, match="hinge_length .* too long to print"):
-        HingeLayout(Ring(hinge_length=9.0))
+    with pytest.raises(GeometryError, match="hinge_length 8 mm is too long to draw"):
+        HingeLayout(Ring(hinge_length=8.0))
 
 
 def test_notches_clear_of_the_hub_zone():
@@ -44,3 +44,4 @@ def test_notches_clear_of_the_hub_zone():
     starts = layout.notch_starts
     zones = layout.zone_radii[layout.ring.bonds]
     assert np.all(starts > zones)
+    assert np.all(starts == layout.ring.hinge.offset_mm)  # one hinge for every wall end
