@@ -15,6 +15,9 @@ def add_model_options(p) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of random fills")
     p.add_argument("--calibration", metavar="FILE.json",
                    help="calibration record (default: closed-form PLA estimates)")
+    p.add_argument("--allow-calibration-mismatch", action="store_true",
+                   help="apply a calibration record made for other disks, walls or hinges "
+                        "(with a warning) instead of refusing it")
     p.add_argument("--k-pp", type=float, help="disk-disk contact stiffness, N/mm")
     p.add_argument("--k-pb", type=float, help="disk-wall contact stiffness, N/mm")
     p.add_argument("--k-theta", type=float, help="hinge stiffness, N mm/rad (0: free hinges)")
@@ -31,5 +34,6 @@ def stiffness_from_args(args) -> Stiffness:
                  "k_theta_nmm_per_rad": args.k_theta, "wall_n_per_mm": args.wall}
     overrides = {k: v for k, v in overrides.items() if v is not None}
     if args.calibration:
-        return Stiffness.from_file(args.calibration, **overrides)
+        return Stiffness.from_file(args.calibration, allow_mismatch=args.allow_calibration_mismatch,
+                                   **overrides)
     return Stiffness.default(**overrides)

@@ -24,12 +24,36 @@ def _summary(run) -> str:
     return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
 
 
-def _run(args) -> int:
-    from multiscale.fem._output import plot_calibration, write_csv
-    from multiscale.fem.calibrate import CalibrationConfig, calibrate
+#: Options that set the geometry a record is made for, and the config fields they set.
+_GEOMETRY_OPTIONS = {
+    "disk_diameter": ("disk_diameter_mm", "disk diameter"),
+    "wall_thickness": ("wall_thickness_mm", "wall thickness"),
+    "height": ("thickness_mm", "height of the parts (out of plane)"),
+    "hinge_thickness": ("hinge_thickness_mm", "thickness of the hinge's neck"),
+    "hinge_length": ("hinge_length_mm", "length of the hinge's neck"),
+    "hinge_fillet": ("hinge_fillet_radius_mm", "radius of the neck's fillets"),
+    "hinge_offset": ("hinge_offset_mm", "distance from the node to the notch"),
+}
 
-    config = CalibrationConfig.from_toml(args.config) if args.config else CalibrationConfig()
-    run = calibrate(config, progress=args.progress)
+
+def _config(args):
+    from multiscale.fem.calibrate import CalibrationConfig
+
+    values = {field: getattr(args, option) for option, (field, _) in _GEOMETRY_OPTIONS.items()
+              if getattr(args, option) is not None}
+    if args.config:
+        return CalibrationConfig.from_toml(args.config, **values)
+    from multiscale._validate import dataclass_from_mapping
+
+    return dataclass_from_mapping(CalibrationConfig, values, "multiscale calibrate")
+
+
+def _run(args) -> int:
+    from multiscale.fem._output import plot_calibration
+    from multiscale.fem.calibrate import calibrate
+    from multiscale.io.csv import write_csv_rows
+
+    run = calibrate(_config(args), progress=args.progress)
     out = Path(args.out)
     run.calibration.to_json(out)
     stem = out.with_suffix("")
@@ -40,7 +64,7 @@ def _run(args) -> int:
              "linear_spring_N": float(fit.k_n_per_mm * d)}
             for case, fit in run.fits.items() for force, d in zip(fit.force_n, fit.approach_mm,
                                                                   strict=True)]
-    write_csv(rows, f"{stem}_curves.csv")
+    write_csv_rows(f"{stem}_curves.csv", rows)
     print(json.dumps(run.calibration.to_dict(), indent=2) if args.json else _summary(run))
     return 0
 
@@ -51,10 +75,15 @@ def register(subparsers, common) -> None:
         description="Run the FEM virtual experiments (disk between plates, disk-disk, disk-wall, "
                     "hinge bending, wall pulling), fit linear springs and power laws over the "
                     "contact forces of the ring, and write the calibration record (JSON) that "
-                    "the ring DEM reads; also <out>_linear_spring.png and <out>_curves.csv.")
+                    "the ring DEM reads; also <out>_linear_spring.png and <out>_curves.csv. "
+                    "The record says the disks, walls, hinge and material it was made for: a "
+                    "ring or fill of other geometry refuses it.")
     p.add_argument("--config", metavar="FILE.toml",
                    help="TOML file with calibration parameters (particle_youngs_modulus_mpa, "
                         "poisson_ratio, plane, disk_diameter_mm, force_min_n, ...)")
+    for option, (field, text) in _GEOMETRY_OPTIONS.items():
+        p.add_argument(f"--{option.replace('_', '-')}", type=float, metavar="MM",
+                       help=f"{text}, mm (sets {field}; overrides --config)")
     p.add_argument("--out", required=True, metavar="calibration.json",
                    help="where to write the record")
     p.add_argument("--json", action="store_true", help="print the record as JSON")

@@ -2,26 +2,17 @@
 
 from __future__ import annotations
 
-import csv
 import logging
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["write_csv", "plot_contact", "plot_structure", "write_fields", "plot_calibration"]
+from multiscale.io.csv import write_csv_rows
+
+__all__ = ["plot_contact", "plot_structure", "write_fields", "plot_calibration",
+           "write_experiment"]
 
 log = logging.getLogger(__name__)
-
-
-def write_csv(rows: list[dict], path) -> Path:
-    """One row per dict, columns from the first row's keys."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="", encoding="utf-8") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    return path
 
 
 def _figure(ncols=2):
@@ -121,7 +112,7 @@ def write_experiment(curve, out_dir, stem: str) -> list[Path]:
     """CSV, PNG and VTU/PVD of a contact or structure curve under ``out_dir``."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    files = [write_csv(curve.rows(), out / f"{stem}.csv")]
+    files = [write_csv_rows(out / f"{stem}.csv", curve.rows())]
     plot = plot_structure if hasattr(curve, "kind") else plot_contact
     files.append(plot(curve, out / f"{stem}.png"))
     if curve.fields is not None:

@@ -9,9 +9,9 @@ part of the problem:
 - ``disk-disk``: two equal disks pressed together by two plates; the halves
   x >= 0. ``approach`` is the decrease of the distance between the centres,
   the overlap of the DEM's disk-disk spring.
-- ``disk-wall``: a disk pressed by a plate on a wall segment (2 mm PLA, half
-  hinges at its ends) whose back face rests on a frictionless support; the
-  halves x >= 0. ``approach`` is the decrease of the distance from the disk's
+- ``disk-wall``: a disk pressed by a plate on a wall segment (2 mm PLA, the
+  printed hinge at each end) whose back face rests on a frictionless support;
+  the halves x >= 0. ``approach`` is the decrease of the distance from the disk's
   centre to the wall's centre-line, the overlap of the DEM's disk-wall spring.
 
 ``half_width`` is that of the elliptic (Hertz) distribution with the same
@@ -19,37 +19,48 @@ force and second moment as the FEM pressures,
 ``a = 2 sqrt(sum p x^2 l / sum p l)`` over the contact nodes (tributary lengths l);
 ``contact_edge`` is the position of the last node in contact.
 
-Structures (geometrically nonlinear where rotations are large):
+Limits of the contact experiments (checked before any work): the forces must stay in
+the small-strain range of linear elasticity, and the mesh at the contact must resolve
+the Hertz half-width (see :func:`check_contact`).
 
-- :func:`hinge_bend`: a neck between two wall stubs, one end clamped, the other
-  turned rigidly about the neck's centre (neo-Hookean); the moment-rotation
-  curve gives k_theta.
-- :func:`wall_pull`: a wall from node to node with half a hinge at each end,
-  one end clamped, the other pulled (linear); force over extension is k_s.
+Structures (geometrically nonlinear where rotations are large), on the walls as
+printed (:class:`multiscale.geometry.Hinge`, the outline the export prints):
+
+- :func:`hinge_bend`: one wall end, from the node (clamped: the hub is rigid)
+  through the filleted neck to a stub, the stub's end turned rigidly about the
+  neck's centre (neo-Hookean); the moment-rotation curve gives k_theta of one hinge.
+- :func:`wall_pull`: a wall from node to node with its hinge at each end, one end
+  clamped, the other pulled (linear); force over extension is k_s.
 """
 
 from __future__ import annotations
 
 import logging
 import math
+import warnings
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from multiscale._validate import finite_number, positive_length
+from multiscale._validate import finite_number, positive, positive_length
 from multiscale.errors import ParameterError
 from multiscale.fem import meshing
 from multiscale.fem.contact import DEFAULT_PENALTY, NodeToPlate, NodeToSegment
 from multiscale.fem.hertz import combined_modulus, hertz_half_width, hertz_peak_pressure
 from multiscale.fem.materials import Material
 from multiscale.fem.solver import Model, NewtonOptions, Part, Timings, solve
+from multiscale.geometry import Hinge, default_hinge
 
 __all__ = [
     "CASES",
+    "MAX_PEAK_STRAIN",
+    "MIN_ELEMENTS_ACROSS",
+    "WARN_PEAK_STRAIN",
     "ContactCurve",
     "ContactSetup",
     "FieldFrames",
     "StructureCurve",
+    "check_contact",
     "contact_curve",
     "hinge_bend",
     "wall_pull",
@@ -62,6 +73,14 @@ CASES = ("disk-plates", "disk-disk", "disk-wall")
 #: Solid printed PLA, plane stress.
 PLA = Material()
 DEFAULT_OPTIONS = NewtonOptions()
+#: Largest peak contact strain p0/E of a force: beyond it linear elasticity with small
+#: strains no longer holds (a/R* = 2 p0/E* for a line contact: a few % of the radius).
+MAX_PEAK_STRAIN = 0.02
+#: Above this peak strain a warning: printed PLA leaves its linear range near 1-2 %.
+WARN_PEAK_STRAIN = 0.01
+#: Fewest elements across the Hertz half-width at the smallest force: with two the
+#: half-width is within 3 % of Hertz's, with one 20 % off (disk between plates, 20 N).
+MIN_ELEMENTS_ACROSS = 2.0
 
 
 @dataclass(frozen=True)
@@ -81,8 +100,7 @@ class ContactSetup:
     wall: Material = field(default_factory=Material)
     wall_thickness_mm: float = 2.0
     wall_length_mm: float = 20.0
-    hinge_thickness_mm: float = 0.6
-    hinge_length_mm: float = 3.0
+    hinge: Hinge = field(default_factory=default_hinge)
     mesh_size_mm: float | None = None
     far_size_mm: float | None = None
     grading: float = 8.0
@@ -91,9 +109,10 @@ class ContactSetup:
     def __post_init__(self):
         if self.case not in CASES:
             raise ParameterError(f"case must be one of {', '.join(CASES)}, got {self.case!r}")
-        for name in ("diameter_mm", "thickness_mm", "wall_thickness_mm", "wall_length_mm",
-                     "hinge_thickness_mm", "hinge_length_mm", "grading", "penalty"):
+        for name in ("diameter_mm", "thickness_mm", "wall_thickness_mm", "wall_length_mm"):
             object.__setattr__(self, name, positive_length(name, getattr(self, name)))
+        for name in ("grading", "penalty"):
+            object.__setattr__(self, name, positive(name, getattr(self, name)))
         for name in ("mesh_size_mm", "far_size_mm"):
             if getattr(self, name) is not None:
                 object.__setattr__(self, name, positive_length(name, getattr(self, name)))
@@ -127,6 +146,11 @@ class ContactSetup:
     def hertz_peak_pressure(self, force_n):
         return hertz_peak_pressure(np.asarray(force_n) / self.thickness_mm,
                                    self.hertz_radius_mm, self.hertz_modulus_mpa)
+
+    def peak_strain(self, force_n):
+        """Peak contact strain of the disk, Hertz's peak pressure over the disk's E
+        (plane stress E, plane strain E / (1 - nu^2))."""
+        return self.hertz_peak_pressure(force_n) / self.particle.effective_modulus_mpa
 
     def contact_size(self, smallest_force_n: float) -> float:
         if self.mesh_size_mm is not None:
@@ -218,6 +242,47 @@ def _forces(forces_n) -> np.ndarray:
     return forces
 
 
+def check_contact(setup: ContactSetup, forces_n) -> None:
+    """Refuse forces beyond the small-strain range and meshes too coarse for the contact.
+
+    - the peak contact strain ``p0/E`` of the largest force (Hertz,
+      ``p0 = sqrt(P' E*/(pi R*))``, P' = F/h) must not pass :data:`MAX_PEAK_STRAIN` (a
+      warning past :data:`WARN_PEAK_STRAIN`): the FEM is linear elasticity with small
+      strains, and the half-width grows as a/R* = 2 p0/E*;
+    - the element size at the contact must give at least :data:`MIN_ELEMENTS_ACROSS`
+      elements across the Hertz half-width of the smallest force.
+
+    Raises
+    ------
+    ParameterError
+        naming the limit, the value and what to use instead.
+    """
+    forces = _forces(forces_n)
+    strain = float(setup.peak_strain(forces[-1]))
+    h, r, e = setup.thickness_mm, setup.hertz_radius_mm, setup.hertz_modulus_mpa
+    e_disk = setup.particle.effective_modulus_mpa
+    if strain > MAX_PEAK_STRAIN:
+        largest = h * math.pi * r * (MAX_PEAK_STRAIN * e_disk) ** 2 / e
+        raise ParameterError(
+            f"a force of {forces[-1]:g} N is beyond the small-strain range of the FEM (linear "
+            f"elasticity): its peak contact strain p0/E is {strain:.3g} and its half-width "
+            f"{float(setup.hertz_half_width(forces[-1])):.3g} mm is "
+            f"{float(setup.hertz_half_width(forces[-1])) / r:.3g} of R* = {r:g} mm (limit: "
+            f"strain {MAX_PEAK_STRAIN:g}); use forces up to {largest:.4g} N")
+    if strain > WARN_PEAK_STRAIN:
+        warnings.warn(f"the force {forces[-1]:g} N gives a peak contact strain p0/E of "
+                      f"{strain:.3g}: past {WARN_PEAK_STRAIN:g} printed PLA leaves its linear "
+                      "range, the FEM's linear law overestimates the stiffness", stacklevel=2)
+    a = float(setup.hertz_half_width(forces[0]))
+    size = setup.contact_size(forces[0])
+    if a / size < MIN_ELEMENTS_ACROSS:
+        raise ParameterError(
+            f"a mesh size of {size:g} mm at the contact is too coarse: the Hertz half-width "
+            f"at {forces[0]:g} N is {a:.3g} mm, {a / size:.2g} elements across (at least "
+            f"{MIN_ELEMENTS_ACROSS:g} needed); use a mesh size <= {a / MIN_ELEMENTS_ACROSS:.3g} "
+            f"mm (default: the half-width / {setup.grading:g} = {a / setup.grading:.3g} mm)")
+
+
 def _mesh(setup: ContactSetup, contact_size: float, mesh_dir):
     common = {"contact_size_mm": contact_size, "grading": setup.grading,
               "size_mm": setup.far_size(), "mesh_dir": mesh_dir}
@@ -226,8 +291,7 @@ def _mesh(setup: ContactSetup, contact_size: float, mesh_dir):
     if setup.case == "disk-disk":
         return meshing.disk_pair_half(setup.diameter_mm, **common)
     return meshing.disk_on_wall_half(setup.diameter_mm, setup.wall_length_mm,
-                                     setup.wall_thickness_mm, setup.hinge_thickness_mm,
-                                     setup.hinge_length_mm, **common)
+                                     setup.wall_thickness_mm, setup.hinge, **common)
 
 
 def _node_at(points, xy) -> int:
@@ -315,6 +379,7 @@ def contact_curve(setup: ContactSetup, forces_n, options: NewtonOptions = DEFAUL
     the whole disk.
     """
     forces = _forces(forces_n)
+    check_contact(setup, forces)
     size = setup.contact_size(forces[0])
     fem_mesh = _mesh(setup, size, mesh_dir)
     model, plate, fixed, approach = _contact_model(setup, fem_mesh)
@@ -365,19 +430,20 @@ def _clamp_and_move(model, fem_mesh, clamp, end, motion):
 
 
 def hinge_bend(material: Material = PLA, thickness_mm=10.0, wall_thickness_mm=2.0,
-               hinge_thickness_mm=0.6, hinge_length_mm=3.0, max_rotation_rad=0.3, n_steps=10,
+               hinge: Hinge | None = None, max_rotation_rad=0.3, n_steps=10,
                law="neo-hookean", fit_rotation_rad=0.1, mesh_dir=None,
                options: NewtonOptions = DEFAULT_OPTIONS, progress=False) -> StructureCurve:
-    """Moment-rotation of one flexure hinge; ``stiffness`` is k_theta (N mm / rad).
+    """Moment-rotation of one flexure hinge as printed; ``stiffness`` is k_theta (N mm / rad).
 
-    The right end face turns rigidly by theta about the neck's centre; the
-    moment is that of the reactions on it about the centre, in the current
-    configuration (reference configuration and infinitesimal rotation for
-    ``law="linear"``). k_theta is the secant M / theta over the steps up to
-    ``fit_rotation_rad`` (least squares through the origin).
+    The wall end of :func:`multiscale.fem.meshing.hinge` (default hinge: the design's,
+    :func:`multiscale.geometry.default_hinge`), clamped at the node; its far end face
+    turns rigidly by theta about the neck's centre; the moment is that of the reactions
+    on it about the centre, in the current configuration (reference configuration and
+    infinitesimal rotation for ``law="linear"``). k_theta is the secant M / theta over
+    the steps up to ``fit_rotation_rad`` (least squares through the origin).
     """
-    fem_mesh = meshing.hinge(wall_thickness_mm, hinge_thickness_mm, hinge_length_mm,
-                             mesh_dir=mesh_dir)
+    hinge = default_hinge() if hinge is None else hinge
+    fem_mesh = meshing.hinge(wall_thickness_mm, hinge, mesh_dir=mesh_dir)
     model = Model(fem_mesh, [Part("hinge", material, law)], thickness_mm)
 
     linear = law == "linear"
@@ -403,24 +469,24 @@ def hinge_bend(material: Material = PLA, thickness_mm=10.0, wall_thickness_mm=2.
     k_theta = float(np.sum(moments[use] * angles[use]) / np.sum(angles[use] ** 2))
     params = {"youngs_modulus_mpa": material.youngs_modulus_mpa,
               "poisson_ratio": material.poisson_ratio, "plane": material.plane, "law": law,
-              "thickness_mm": thickness_mm, "hinge_thickness_mm": hinge_thickness_mm,
-              "hinge_length_mm": hinge_length_mm, "fit_rotation_rad": fit_rotation_rad}
+              "thickness_mm": thickness_mm, "wall_thickness_mm": wall_thickness_mm,
+              "hinge": hinge.to_dict(), "fit_rotation_rad": fit_rotation_rad}
     return StructureCurve("hinge", angles, moments, k_theta,
                           np.array([s.iterations for s in steps]), params,
                           _frames(model, steps, angles))
 
 
 def wall_pull(material: Material = PLA, thickness_mm=10.0, length_mm=20.0,
-              wall_thickness_mm=2.0, hinge_thickness_mm=0.6, hinge_length_mm=3.0,
+              wall_thickness_mm=2.0, hinge: Hinge | None = None,
               max_extension_mm=0.01, n_steps=2, mesh_dir=None,
               options: NewtonOptions = DEFAULT_OPTIONS) -> StructureCurve:
-    """Axial force-extension of a wall (node to node, half hinges at the ends); gives k_s.
+    """Axial force-extension of a wall (node to node, its hinge at each end); gives k_s.
 
     The left end is clamped, the right end moved by the extension along the
     wall (its transverse motion held). Linear elasticity.
     """
-    fem_mesh = meshing.wall_segment(length_mm, wall_thickness_mm, hinge_thickness_mm,
-                                    hinge_length_mm, mesh_dir=mesh_dir)
+    hinge = default_hinge() if hinge is None else hinge
+    fem_mesh = meshing.wall_segment(length_mm, wall_thickness_mm, hinge, mesh_dir=mesh_dir)
     model = Model(fem_mesh, [Part("wall", material)], thickness_mm)
     fixed, prescribed, end = _clamp_and_move(
         model, fem_mesh, "end_left", "end_right",
@@ -433,8 +499,7 @@ def wall_pull(material: Material = PLA, thickness_mm=10.0, length_mm=20.0,
     params = {"youngs_modulus_mpa": material.youngs_modulus_mpa,
               "poisson_ratio": material.poisson_ratio, "plane": material.plane,
               "thickness_mm": thickness_mm, "length_mm": length_mm,
-              "wall_thickness_mm": wall_thickness_mm, "hinge_thickness_mm": hinge_thickness_mm,
-              "hinge_length_mm": hinge_length_mm}
+              "wall_thickness_mm": wall_thickness_mm, "hinge": hinge.to_dict()}
     return StructureCurve("wall", extensions, forces, k_s,
                           np.array([s.iterations for s in steps]), params,
                           _frames(model, steps, extensions))

@@ -6,13 +6,20 @@ mesh at the contact points with a Distance + Threshold size field, writes the
 mesh (``.msh`` 4.1) and reads it back through meshio into a
 :class:`skfem.MeshTri` whose ``boundaries`` and ``subdomains`` carry the names.
 
+Walls and hinges are drawn from the one outline of :mod:`multiscale.geometry.hinge`
+(:meth:`~multiscale.geometry.Hinge.wall_outline`, :meth:`~multiscale.geometry.Hinge.end_outline`),
+the outline the printed parts have (:mod:`multiscale.export`).
+
 Cache
 -----
 A mesh is keyed by its recipe and parameters (a hash of both, with
-:data:`RECIPE_VERSION`): ``<mesh_dir>/reference/<name>.msh`` (small meshes
-committed for the tests) is looked up first, then ``<mesh_dir>/cache/<name>.msh``;
-gmsh runs only when neither exists. ``mesh_dir`` defaults to the environment
-variable ``MULTISCALE_MESH_DIR`` or ``./meshes``.
+:data:`RECIPE_VERSION` and the recipe's revision): with a ``mesh_dir`` (an argument,
+or the environment variable ``MULTISCALE_MESH_DIR``),
+``<mesh_dir>/reference/<name>.msh`` (small meshes committed for the tests) is looked
+up first, then ``<mesh_dir>/cache/<name>.msh``, and new meshes go to the latter.
+Without one, meshes are cached under the user's cache directory
+(:func:`mesh_cache_dir`), never in the working directory. gmsh runs only when no
+file exists.
 
 Lengths in mm. The contact refinement: element size ``contact_size`` within
 ``grading * contact_size`` of a contact point, then growing as the distance d,
@@ -35,13 +42,15 @@ from pathlib import Path
 
 import numpy as np
 
-from multiscale._validate import positive_length
+from multiscale._validate import positive, positive_length
 from multiscale.errors import GeometryError, ParameterError
+from multiscale.geometry import Hinge, Outline, default_hinge
+from multiscale.io.json import write_json_atomic
 
 __all__ = [
     "RECIPE_VERSION",
     "FemMesh",
-    "default_mesh_dir",
+    "mesh_cache_dir",
     "disk",
     "disk_quarter",
     "disk_pair_half",
@@ -54,8 +63,10 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
-#: Bump when a recipe changes, so cached meshes are rebuilt.
+#: Bump when every recipe changes, so cached meshes are rebuilt.
 RECIPE_VERSION = 1
+#: Revision of single recipes (bump one when it changes; absent: 0).
+_REVISIONS = {"hinge": 2, "wall_segment": 2, "disk_on_wall_half": 2, "cell_with_disks": 2}
 
 
 @dataclass(frozen=True, eq=False)
@@ -109,15 +120,37 @@ class FemMesh:
         return float(np.min(np.linalg.norm(p[:, e[0]] - p[:, e[1]], axis=0)))
 
 
-def default_mesh_dir() -> Path:
-    """``$MULTISCALE_MESH_DIR`` or ``./meshes``."""
-    return Path(os.environ.get("MULTISCALE_MESH_DIR", "meshes"))
+def mesh_cache_dir() -> Path:
+    """Where meshes are cached: ``meshes/`` under ``$MULTISCALE_CACHE_DIR``, else under
+    ``$XDG_CACHE_HOME/multiscale``, else under ``~/.cache/multiscale``."""
+    root = os.environ.get("MULTISCALE_CACHE_DIR")
+    if not root:
+        xdg = os.environ.get("XDG_CACHE_HOME")
+        root = Path(xdg) / "multiscale" if xdg else Path.home() / ".cache" / "multiscale"
+    return Path(root) / "meshes"
+
+
+def _record(recipe: str, parameters: dict) -> dict:
+    out = {"recipe": recipe, "version": RECIPE_VERSION, "parameters": parameters}
+    if recipe in _REVISIONS:
+        out["revision"] = _REVISIONS[recipe]
+    return out
 
 
 def _key(recipe: str, parameters: dict) -> str:
-    text = json.dumps({"recipe": recipe, "version": RECIPE_VERSION, "parameters": parameters},
-                      sort_keys=True)
+    text = json.dumps(_record(recipe, parameters), sort_keys=True)
     return f"{recipe}-{hashlib.sha1(text.encode()).hexdigest()[:12]}"
+
+
+def _folders(mesh_dir) -> tuple[list[Path], Path]:
+    """The folders to look in, and the one new meshes go to."""
+    if mesh_dir is None and os.environ.get("MULTISCALE_MESH_DIR"):
+        mesh_dir = os.environ["MULTISCALE_MESH_DIR"]
+    if mesh_dir is None:
+        cache = mesh_cache_dir()
+        return [cache], cache
+    root = Path(mesh_dir)
+    return [root / "reference", root / "cache"], root / "cache"
 
 
 def _read(path: Path, recipe: str, parameters: dict) -> FemMesh:
@@ -156,23 +189,28 @@ def _gmsh(name: str):
 def _build(recipe: str, parameters: dict, draw, mesh_dir) -> FemMesh:
     """Read the mesh of ``recipe`` from the cache, or run ``draw(gmsh, **parameters)``."""
     name = _key(recipe, parameters) + ".msh"
-    root = default_mesh_dir() if mesh_dir is None else Path(mesh_dir)
-    for folder in ("reference", "cache"):
-        path = root / folder / name
+    folders, cache = _folders(mesh_dir)
+    for folder in folders:
+        path = folder / name
         if path.exists():
             log.debug("mesh %s from %s", recipe, path)
             return _read(path, recipe, parameters)
-    path = root / "cache" / name
-    path.parent.mkdir(parents=True, exist_ok=True)
+    path = cache / name
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ParameterError(f"cannot create the mesh cache {str(path.parent)!r}: "
+                             f"{exc.strerror or exc}; set MULTISCALE_CACHE_DIR to a writable "
+                             "directory") from None
     log.info("meshing %s with gmsh -> %s", recipe, path)
     with _gmsh(recipe) as gmsh:
         draw(gmsh, **parameters)
         gmsh.model.mesh.generate(2)
         tmp = path.with_suffix(f".{os.getpid()}.msh")
         gmsh.write(str(tmp))
+    os.chmod(tmp, 0o644)
     os.replace(tmp, path)
-    path.with_suffix(".json").write_text(json.dumps(
-        {"recipe": recipe, "version": RECIPE_VERSION, "parameters": parameters}, indent=1))
+    write_json_atomic(path.with_suffix(".json"), _record(recipe, parameters))
     return _read(path, recipe, parameters)
 
 
@@ -239,8 +277,10 @@ def _name_groups(gmsh, surfaces: dict, curves: dict):
         gmsh.model.addPhysicalGroup(1, list(tags), name=name)
 
 
-def _check(**lengths):
-    return {k: positive_length(k, v, GeometryError) for k, v in lengths.items()}
+def _check(**values):
+    """Lengths in mm (and ``grading``, a pure number), each finite and > 0."""
+    return {k: positive(k, v, "" if k == "grading" else "mm", GeometryError)
+            for k, v in values.items()}
 
 
 # ----------------------------------------------------------------- recipes
@@ -320,114 +360,130 @@ def disk_pair_half(diameter_mm, contact_size_mm=0.01, grading=8.0, size_mm=1.0,
     return _build("disk_pair_half", params, _draw_disk_pair_half, mesh_dir)
 
 
-def _wall_outline(length, thickness, hinge_thickness, hinge_length, x0=0.0, y_mid=0.0):
-    """Vertices of a wall from x0 to x0 + length with half necks at both ends.
-
-    Returns the vertices (counter-clockwise) and the edge names: 'end_left',
-    'end_right', 'face_top', 'face_bottom' (the full-thickness faces).
-    """
-    t, th, lh = thickness / 2.0, hinge_thickness / 2.0, hinge_length / 2.0
-    x1, x2 = x0 + lh, x0 + length - lh
-    xe = x0 + length
-    xy = [(x0, y_mid - th), (x1, y_mid - th), (x1, y_mid - t), (x2, y_mid - t), (x2, y_mid - th),
-          (xe, y_mid - th), (xe, y_mid + th), (x2, y_mid + th), (x2, y_mid + t), (x1, y_mid + t),
-          (x1, y_mid + th), (x0, y_mid + th)]
-    names = [None, None, "face_bottom", None, None, "end_right", None, None, "face_top", None,
-             None, "end_left"]
-    return xy, names
+def _outline(gmsh, outline: Outline, groups: dict[str, tuple[str, ...]]):
+    """The surface of ``outline`` and its curves by group: ``groups[g]`` lists the outline's
+    boundary names that make group ``g``."""
+    surface, named = outline.to_occ(gmsh.model.occ)
+    return surface, {g: [t for n in names for t in named.get(n, [])]
+                     for g, names in groups.items()}
 
 
-def _draw_wall(gmsh, length, thickness, hinge_thickness, hinge_length, size):
-    xy, names = _wall_outline(length, thickness, hinge_thickness, hinge_length)
-    s, curves = _polygon(gmsh, xy, names)
+def _hinge(hinge: Hinge | None, wall_thickness: float) -> Hinge:
+    """``hinge`` (default: the design's, :func:`multiscale.geometry.default_hinge`), checked
+    against the wall it is cut in."""
+    hinge = default_hinge() if hinge is None else hinge
+    if hinge.thickness_mm > wall_thickness:
+        raise GeometryError(f"the hinge's neck ({hinge.thickness_mm:g} mm) is thicker than the "
+                            f"wall ({wall_thickness:g} mm); use a neck <= the wall thickness")
+    return hinge
+
+
+def _hinge_parameters(hinge: Hinge) -> dict:
+    return {k: float(v) for k, v in hinge.to_dict().items()}
+
+
+def _draw_wall(gmsh, length, thickness, hinge, size):
+    outline = Hinge(**hinge).wall_outline(thickness, length)
+    s, curves = _outline(gmsh, outline, {
+        "end_left": ("node_start",), "end_right": ("node_end",),
+        "face_top": ("face_top",), "face_bottom": ("face_bottom",),
+        "neck_top": ("neck_top",), "neck_bottom": ("neck_bottom",)})
     _name_groups(gmsh, {"wall": [s]}, curves)
     _refine(gmsh, [], size, 1.0, size)
 
 
-def wall_segment(length_mm=20.0, thickness_mm=2.0, hinge_thickness_mm=0.6, hinge_length_mm=3.0,
-                 size_mm=None, mesh_dir=None) -> FemMesh:
-    """A wall from node to node, x in [0, L], centred on y = 0, with half a hinge at each end.
+def wall_segment(length_mm=20.0, thickness_mm=2.0, hinge: Hinge | None = None, size_mm=None,
+                 mesh_dir=None) -> FemMesh:
+    """A wall from node to node, x in [0, L], centred on y = 0, with a hinge at each end.
 
-    Each joint of the ring is a neck of thickness t_h and length L_h centred on
-    the node, so each wall carries half a neck (length L_h/2) at each end.
-    Groups: surface ``wall``; curves ``end_left``, ``end_right`` (the neck ends),
-    ``face_top``, ``face_bottom``.
+    The wall as printed (:meth:`multiscale.geometry.Hinge.wall_outline`): full
+    thickness at the nodes, a filleted neck ``hinge.offset_mm`` from each.
+    Groups: surface ``wall``; curves ``end_left``, ``end_right`` (the ends at the
+    nodes), ``face_top``, ``face_bottom`` (the full faces between the notches),
+    ``neck_top``, ``neck_bottom`` (the notches).
     """
-    params = _check(length=length_mm, thickness=thickness_mm, hinge_thickness=hinge_thickness_mm,
-                    hinge_length=hinge_length_mm)
-    if hinge_thickness_mm >= thickness_mm or hinge_length_mm >= length_mm:
-        raise GeometryError(f"the hinge ({hinge_thickness_mm} x {hinge_length_mm} mm) must be "
-                            f"thinner and shorter than the wall ({thickness_mm} x {length_mm} mm)")
-    params["size"] = float(size_mm or hinge_thickness_mm / 4.0)
+    params = _check(length=length_mm, thickness=thickness_mm)
+    hinge = _hinge(hinge, params["thickness"])
+    hinge.wall_outline(params["thickness"], params["length"])  # raises if too short
+    params["hinge"] = _hinge_parameters(hinge)
+    params["size"] = float(size_mm or hinge.thickness_mm / 4.0)
     return _build("wall_segment", params, _draw_wall, mesh_dir)
 
 
-def _draw_hinge(gmsh, stub_length, thickness, hinge_thickness, hinge_length, size):
-    t, th, lh, ls = thickness / 2.0, hinge_thickness / 2.0, hinge_length / 2.0, stub_length
-    xy = [(-lh - ls, -t), (-lh, -t), (-lh, -th), (lh, -th), (lh, -t), (lh + ls, -t),
-          (lh + ls, t), (lh, t), (lh, th), (-lh, th), (-lh, t), (-lh - ls, t)]
-    names = [None, None, "neck_bottom", None, None, "end", None, None, "neck_top", None, None,
-             "clamp"]
-    s, curves = _polygon(gmsh, xy, names)
+def _draw_hinge(gmsh, thickness, hinge, stub_length, size):
+    hinge = Hinge(**hinge)
+    centre = hinge.neck_centre(thickness)
+    outline = hinge.end_outline(thickness, hinge.notch_end(thickness) + stub_length).mapped(
+        np.eye(2), (-centre, 0.0))
+    s, curves = _outline(gmsh, outline, {
+        "clamp": ("node",), "end": ("cut",), "neck_top": ("neck_top",),
+        "neck_bottom": ("neck_bottom",)})
     _name_groups(gmsh, {"hinge": [s]}, curves)
+    half = hinge.notch_length(thickness) / 2.0
     f = gmsh.model.mesh.field
     box = f.add("Box")
-    for k, v in {"VIn": size, "VOut": 4.0 * size, "XMin": -lh - th, "XMax": lh + th,
-                 "YMin": -t, "YMax": t, "Thickness": 2.0 * th}.items():
+    t = thickness / 2.0
+    for k, v in {"VIn": size, "VOut": 4.0 * size, "XMin": -half - hinge.thickness_mm / 2.0,
+                 "XMax": half + hinge.thickness_mm / 2.0, "YMin": -t, "YMax": t,
+                 "Thickness": hinge.thickness_mm}.items():
         f.setNumber(box, k, v)
     f.setAsBackgroundMesh(box)
 
 
-def hinge(thickness_mm=2.0, hinge_thickness_mm=0.6, hinge_length_mm=3.0, stub_length_mm=4.0,
-          size_mm=None, mesh_dir=None) -> FemMesh:
-    """A flexure hinge: a neck of t_h x L_h centred at the origin between two wall stubs.
+def hinge(thickness_mm=2.0, hinge: Hinge | None = None, stub_length_mm=4.0, size_mm=None,
+          mesh_dir=None) -> FemMesh:
+    """One flexure hinge as printed: the end of a wall of thickness ``thickness_mm``.
 
-    Groups: surface ``hinge``; curves ``clamp`` (left end), ``end`` (right end),
-    ``neck_top``, ``neck_bottom``.
+    The outline of :meth:`multiscale.geometry.Hinge.end_outline` from the node to
+    ``stub_length_mm`` past the notch, moved so that the neck's centre is the origin
+    (the node at x = -neck centre). Groups: surface ``hinge``; curves ``clamp`` (the
+    end at the node, where the hub holds it), ``end`` (the wall's cut end),
+    ``neck_top``, ``neck_bottom`` (the notches).
     """
-    params = _check(thickness=thickness_mm, hinge_thickness=hinge_thickness_mm,
-                    hinge_length=hinge_length_mm, stub_length=stub_length_mm)
-    if hinge_thickness_mm >= thickness_mm:
-        raise GeometryError(f"hinge_thickness {hinge_thickness_mm} mm must be below the wall "
-                            f"thickness {thickness_mm} mm")
-    params["size"] = float(size_mm or hinge_thickness_mm / 6.0)
+    params = _check(thickness=thickness_mm, stub_length=stub_length_mm)
+    hinge = _hinge(hinge, params["thickness"])
+    params["hinge"] = _hinge_parameters(hinge)
+    params["size"] = float(size_mm or hinge.thickness_mm / 6.0)
     return _build("hinge", params, _draw_hinge, mesh_dir)
 
 
-def _draw_disk_on_wall_half(gmsh, diameter, wall_length, wall_thickness, hinge_thickness,
-                            hinge_length, contact_size, grading, size):
+def _draw_disk_on_wall_half(gmsh, diameter, wall_length, wall_thickness, hinge, contact_size,
+                            grading, size):
     r = diameter / 2.0
     top, disk_curves = _half_disk(gmsh, (0.0, r), r)
-    xy, names = _wall_outline(wall_length, wall_thickness, hinge_thickness, hinge_length,
-                              x0=-wall_length / 2.0, y_mid=-wall_thickness / 2.0)
-    # keep the half x >= 0: vertices 3..8 of the outline plus three points on x = 0,
-    # the middle one on the wall's centre-line
+    # the wall's right half: its end outline from the node (x = L/2) to the middle
+    # (x = 0), its face on y = 0; the middle's cut is split at the centre-line y = -t/2
     t = wall_thickness
-    half = [(0.0, -t)] + xy[3:9] + [(0.0, 0.0), (0.0, -t / 2.0)]
-    half_names = ["wall_back"] + names[3:8] + ["wall_face", "sym_wall", "sym_wall"]
-    wall, curves = _polygon(gmsh, half, half_names)
+    outline = Hinge(**hinge).end_outline(t, wall_length / 2.0).mapped(
+        np.diag([-1.0, 1.0]), (wall_length / 2.0, -t / 2.0))
+    wall, curves = _outline(gmsh, outline, {
+        "wall_face": ("face_top",), "wall_back": ("face_bottom",), "wall_end": ("node",),
+        "sym_wall": ("cut",)})
     _name_groups(gmsh, {"disk": [top], "wall": [wall]}, {
         "disk_upper": disk_curves["upper"], "disk_lower": disk_curves["lower"],
         "wall_face": curves["wall_face"], "wall_back": curves["wall_back"],
-        "wall_end": curves["end_right"],
+        "wall_end": curves["wall_end"],
         "sym_x": disk_curves["axis"] + curves["sym_wall"]})
     _refine(gmsh, [(0.0, 2 * r), (0.0, 0.0)], contact_size, grading, size)
 
 
 def disk_on_wall_half(diameter_mm, wall_length_mm=20.0, wall_thickness_mm=2.0,
-                      hinge_thickness_mm=0.6, hinge_length_mm=3.0, contact_size_mm=0.01,
-                      grading=8.0, size_mm=1.0, mesh_dir=None) -> FemMesh:
+                      hinge: Hinge | None = None, contact_size_mm=0.01, grading=8.0,
+                      size_mm=1.0, mesh_dir=None) -> FemMesh:
     """The half x >= 0 of a disk (centre (0, R)) on a wall segment whose face is y = 0.
 
-    The wall spans x in [-L/2, L/2], y in [-t, 0], with half hinges at its ends;
+    The wall spans x in [-L/2, L/2], y in [-t, 0], with a hinge at each end (as printed);
     the disk's centre (0, R) and the point (0, -t/2) of the wall's centre-line are nodes.
     Groups: surfaces ``disk``, ``wall``; curves ``disk_upper``, ``disk_lower``,
-    ``wall_face`` (y = 0), ``wall_back`` (y = -t), ``wall_end``, ``sym_x`` (x = 0).
+    ``wall_face`` (y = 0, up to the notch), ``wall_back`` (y = -t, up to the notch),
+    ``wall_end`` (at the node), ``sym_x`` (x = 0).
     """
     params = _check(diameter=diameter_mm, wall_length=wall_length_mm,
-                    wall_thickness=wall_thickness_mm, hinge_thickness=hinge_thickness_mm,
-                    hinge_length=hinge_length_mm, contact_size=contact_size_mm,
+                    wall_thickness=wall_thickness_mm, contact_size=contact_size_mm,
                     grading=grading, size=size_mm)
+    hinge = _hinge(hinge, params["wall_thickness"])
+    hinge.wall_outline(params["wall_thickness"], params["wall_length"])  # raises if too short
+    params["hinge"] = _hinge_parameters(hinge)
     return _build("disk_on_wall_half", params, _draw_disk_on_wall_half, mesh_dir)
 
 
@@ -449,24 +505,20 @@ def rigid_plate(width_mm=30.0, thickness_mm=2.0, size_mm=1.0, mesh_dir=None) -> 
     return _build("rigid_plate", params, _draw_plate, mesh_dir)
 
 
-def _draw_cell(gmsh, vertices, wall_thickness, hinge_thickness, hinge_length, centres, radii,
-               contact_points, contact_size, grading, size):
+def _draw_cell(gmsh, vertices, wall_thickness, hinge, centres, radii, contact_points,
+               contact_size, grading, size):
     occ = gmsh.model.occ
     vertices = np.asarray(vertices)
+    hinge = Hinge(**hinge)
     walls = []
     for i in range(len(vertices)):
         a, b = vertices[i], vertices[(i + 1) % len(vertices)]
-        length = float(np.linalg.norm(b - a))
-        xy, _ = _wall_outline(length, wall_thickness, hinge_thickness, hinge_length)
-        angle = math.atan2(b[1] - a[1], b[0] - a[0])
-        c, s = math.cos(angle), math.sin(angle)
-        placed = [(a[0] + c * x - s * y, a[1] + s * x + c * y) for x, y in xy]
-        surface, _ = _polygon(gmsh, placed, [None] * len(placed))
-        walls.append((2, surface))
+        outline = hinge.wall_outline(wall_thickness, float(np.linalg.norm(b - a)))
+        walls.append((2, outline.placed(a, b).to_occ(occ)[0]))
     disks = [occ.addDisk(x, y, 0.0, r, r) for (x, y), r in zip(centres, radii, strict=True)]
-    joints = [occ.addDisk(x, y, 0.0, hinge_thickness / 2, hinge_thickness / 2)
-              for x, y in vertices]
-    frame, _ = occ.fuse(walls[:1], walls[1:] + [(2, j) for j in joints])
+    w = wall_thickness / 2.0
+    hubs = [(2, occ.addDisk(x, y, 0.0, w, w)) for x, y in vertices]
+    frame, _ = occ.fuse(walls[:1], walls[1:] + hubs)
     occ.synchronize()
     frame_tags = [tag for _, tag in frame]
     frame_curves = [tag for _, tag in gmsh.model.getBoundary(frame, oriented=False)]
@@ -480,19 +532,22 @@ def _draw_cell(gmsh, vertices, wall_thickness, hinge_thickness, hinge_length, ce
     _refine(gmsh, [tuple(p) for p in contact_points], contact_size, grading, size)
 
 
-def cell_with_disks(cell, centres_mm, diameters_mm, contact_points_mm=(), contact_size_mm=0.02,
-                    grading=8.0, size_mm=1.5, mesh_dir=None) -> FemMesh:
-    """One cell of the ring (its walls, with a neck at every corner) and its disks.
+def cell_with_disks(cell, centres_mm, diameters_mm, contact_points_mm=(), hinge: Hinge | None
+                    = None, contact_size_mm=0.02, grading=8.0, size_mm=1.5,
+                    mesh_dir=None) -> FemMesh:
+    """One cell of the ring (its walls, with a hinge at both ends of each) and its disks.
 
     Parameters
     ----------
     cell : multiscale.geometry.Cell
         Gives the wall centre-lines (``cell.wall_nodes``, shape (n, 2)) and the
-        wall thickness; hinge necks of 0.6 x 3 mm (the design default).
+        wall thickness.
     centres_mm : array (n_disks, 2)
     diameters_mm : array (n_disks,)
     contact_points_mm : array (n_contacts, 2)
         Where to refine (e.g. the contacts of a DEM packing).
+    hinge : Hinge
+        The ring's (:attr:`multiscale.geometry.Ring.hinge`); default: the design's.
 
     Groups: surfaces ``walls`` and ``disk_<k>``; curves ``wall_surface`` and
     ``disk_<k>_surface``.
@@ -503,9 +558,12 @@ def cell_with_disks(cell, centres_mm, diameters_mm, contact_points_mm=(), contac
     if len(centres) != len(radii) or np.any(~np.isfinite(radii)) or np.any(radii <= 0):
         raise GeometryError(f"need one positive diameter per centre, got {len(radii)} "
                             f"diameters for {len(centres)} centres")
-    params = {"vertices": vertices.round(9).tolist(),
-              "wall_thickness": float(cell.wall_thickness), "hinge_thickness": 0.6,
-              "hinge_length": 3.0, "centres": centres.round(9).tolist(),
+    t = float(cell.wall_thickness)
+    hinge = _hinge(hinge, positive_length("wall_thickness", t, GeometryError))
+    lengths = np.linalg.norm(np.roll(vertices, -1, axis=0) - vertices, axis=1)
+    hinge.wall_outline(t, float(lengths.min()))  # raises if a wall is too short
+    params = {"vertices": vertices.round(9).tolist(), "wall_thickness": t,
+              "hinge": _hinge_parameters(hinge), "centres": centres.round(9).tolist(),
               "radii": radii.round(9).tolist(),
               "contact_points": np.asarray(contact_points_mm, float).reshape(-1, 2).tolist(),
               **_check(contact_size=contact_size_mm, grading=grading, size=size_mm)}

@@ -66,6 +66,13 @@ class Line:
         (x0, y0), (x1, y1) = self.start, self.end
         return 0.5 * (x0 * y1 - x1 * y0)
 
+    def distance(self, points: np.ndarray) -> np.ndarray:
+        """Distance of each point (P, 2) to the segment, mm."""
+        a, b = np.asarray(self.start), np.asarray(self.end)
+        d = b - a
+        u = np.clip((points - a) @ d / max(float(d @ d), 1e-300), 0.0, 1.0)
+        return np.linalg.norm(points - (a + u[:, None] * d), axis=1)
+
     def mapped(self, fn) -> Line:
         return Line(_point(fn(self.start)), _point(fn(self.end)), self.name)
 
@@ -106,6 +113,19 @@ class Arc:
         a = math.atan2(y0 - cy, x0 - cx) + sweep * np.arange(n) / n
         return np.column_stack([cx + self.radius * np.cos(a), cy + self.radius * np.sin(a)])
 
+    def distance(self, points: np.ndarray) -> np.ndarray:
+        """Distance of each point (P, 2) to the arc, mm."""
+        c = np.asarray(self.centre)
+        rel = points - c
+        a0 = math.atan2(self.start[1] - c[1], self.start[0] - c[0])
+        sweep = self.sweep
+        # angle of each point from the start, in the sweep's direction, in [0, 2 pi)
+        turn = np.mod((np.arctan2(rel[:, 1], rel[:, 0]) - a0) * np.sign(sweep), 2.0 * math.pi)
+        on_arc = np.abs(np.linalg.norm(rel, axis=1) - self.radius)
+        ends = np.minimum(np.linalg.norm(points - self.start, axis=1),
+                          np.linalg.norm(points - self.end, axis=1))
+        return np.where(turn <= abs(sweep), on_arc, ends)
+
     def area_term(self) -> float:
         """``1/2 \\oint (x dy - y dx)`` along the arc, exact, mm2."""
         (cx, cy), (x0, y0), (x1, y1) = self.centre, self.start, self.end
@@ -144,6 +164,11 @@ class Outline:
     def area(self) -> float:
         """Enclosed area (exact, Green's theorem over lines and arcs), mm2."""
         return float(sum(c.area_term() for c in self.curves))
+
+    def distance(self, points) -> np.ndarray:
+        """Distance of each point (P, 2) to the outline's boundary, mm."""
+        points = np.atleast_2d(np.asarray(points, dtype=float))
+        return np.min([c.distance(points) for c in self.curves], axis=0)
 
     def points(self, max_angle: float = math.pi / 48.0) -> np.ndarray:
         """The loop as a polygon: every corner, arcs split every ``max_angle`` rad, (P, 2)."""
@@ -348,6 +373,19 @@ class Hinge:
                   Line((0.0, 0.0), (0.0, -w), "node_start")]
         return _loop(curves)
 
+    def beam_stiffness(self, wall_thickness_mm: float, youngs_modulus_mpa: float,
+                       height_mm: float) -> float:
+        r"""Bending stiffness of the notch as an Euler-Bernoulli beam of varying section,
+        N mm / rad: :math:`k = E h / \int 12\,dx / t(x)^3` over the notch (the neck and
+        its fillets; the full wall outside is taken as rigid)."""
+        t = wall_thickness_mm
+        r, s0, lh = self.fillet(t), self.offset_mm, self.length_mm
+        compliance = 12.0 * lh / self.thickness_mm**3
+        if r > 0.0:
+            x = s0 + np.linspace(0.0, r, 4001)  # one fillet; the other is its mirror image
+            compliance += 2.0 * _trapezoid(12.0 / self.thickness_at(t, x) ** 3, x)
+        return youngs_modulus_mpa * height_mm / compliance
+
     def thickness_at(self, wall_thickness_mm: float, x_mm) -> np.ndarray:
         """Thickness of the wall end at distances ``x_mm`` from the node, mm."""
         x = np.asarray(x_mm, dtype=float)
@@ -363,6 +401,10 @@ class Hinge:
         fillet_rise = r - np.sqrt(np.maximum(r * r - v * v, 0.0))
         out[inside] = self.thickness_mm + 2.0 * fillet_rise[inside]
         return out
+
+
+def _trapezoid(y: np.ndarray, x: np.ndarray) -> float:
+    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(x)))
 
 
 def _mirrored_y(curve):

@@ -24,14 +24,14 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields, replace
 from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
 from multiscale._validate import finite_number, integer_at_least, positive_length
-from multiscale.calibration import PLA_YOUNGS_MPA, Calibration
+from multiscale.calibration import PLA_YOUNGS_MPA, Calibration, check_applies
 from multiscale.dem.fire import FireParams
 from multiscale.dem.packing import Packing, packing_from_spec
 from multiscale.errors import (
@@ -76,6 +76,11 @@ class Stiffness:
         Contact exponent (2: linear springs, 5/2: Hertz).
     source : str
         Where the values came from (``"default"``, a file path, ``"parameters"``).
+    calibration : Calibration or None
+        The record they came from (None for the closed-form defaults and plain values);
+        :meth:`RingModel.build` checks that it applies to the ring and the fill.
+    allow_mismatch : bool
+        Apply the record to a ring or fill it does not match, with a warning.
     """
 
     k_pp_n_per_mm: float
@@ -86,6 +91,8 @@ class Stiffness:
     youngs_modulus_mpa: float = PLA_YOUNGS_MPA
     alpha: float = 2.0
     source: str = "parameters"
+    calibration: Calibration | None = field(default=None, repr=False, compare=False)
+    allow_mismatch: bool = field(default=False, repr=False, compare=False)
 
     def __post_init__(self):
         for name in ("k_pp_n_per_mm", "k_pb_n_per_mm", "wall_axial_rigidity_n",
@@ -106,9 +113,10 @@ class Stiffness:
 
     @classmethod
     def from_calibration(cls, calibration: Calibration, source: str | None = None,
-                         **overrides) -> Stiffness:
+                         allow_mismatch: bool = False, **overrides) -> Stiffness:
         """The stiffnesses of a calibration record; keyword overrides win."""
         values = dict(
+            calibration=calibration, allow_mismatch=bool(allow_mismatch),
             k_pp_n_per_mm=calibration.k_pp_n_per_mm, k_pb_n_per_mm=calibration.k_pb_n_per_mm,
             k_theta_nmm_per_rad=calibration.k_theta_nmm_per_rad,
             wall_axial_rigidity_n=calibration.wall_axial_rigidity_n,
@@ -121,12 +129,18 @@ class Stiffness:
     @classmethod
     def default(cls, **overrides) -> Stiffness:
         """:meth:`multiscale.calibration.Calibration.default` (closed-form PLA estimates)."""
-        return cls.from_calibration(Calibration.default(), source="default", **overrides)
+        return cls.from_calibration(Calibration.default(), source="default",
+                                    **overrides).without_record()
+
+    def without_record(self) -> Stiffness:
+        """A copy that carries no calibration record (nothing to check)."""
+        return replace(self, calibration=None, allow_mismatch=False)
 
     @classmethod
-    def from_file(cls, path: str | Path, **overrides) -> Stiffness:
+    def from_file(cls, path: str | Path, allow_mismatch: bool = False, **overrides) -> Stiffness:
         """The stiffnesses of a calibration record file (JSON, written by the FEM)."""
-        return cls.from_calibration(Calibration.from_json(path), source=str(path), **overrides)
+        return cls.from_calibration(Calibration.from_json(path), source=str(path),
+                                    allow_mismatch=allow_mismatch, **overrides)
 
     def bond_stiffness(self, lengths_mm) -> np.ndarray:
         """Axial stiffness of bonds of the given rest lengths, N/mm."""
@@ -136,7 +150,9 @@ class Stiffness:
         return self.wall_axial_rigidity_n / lengths
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        out = asdict(self)
+        del out["calibration"], out["allow_mismatch"]
+        return out
 
     @classmethod
     def from_dict(cls, data: dict) -> Stiffness:
@@ -407,6 +423,8 @@ class RingModel:
             fill = Fill.parse(fill, seed=seed)
         stiffness = Stiffness.default() if stiffness is None else stiffness
         radii, cells, pos, seeds = _fill_disks(ring, fill)
+        check_applies(stiffness.calibration, ring, 2.0 * radii,
+                      allow_mismatch=stiffness.allow_mismatch)
         return cls(ring, stiffness, radii, cells, pos, fill, seeds)
 
     # ------------------------------------------------------------- counts

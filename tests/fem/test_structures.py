@@ -1,10 +1,17 @@
-"""Hinge bending (k_theta) and wall pulling (k_s) against beam and bar formulas."""
+"""Hinge bending (k_theta) and wall pulling (k_s) of the printed walls, against beam and
+bar formulas over the outline's varying section."""
+
+from dataclasses import replace
 
 import numpy as np
 import pytest
+from scipy.integrate import quad
 
 from multiscale.fem.experiments import hinge_bend, wall_pull
 from multiscale.fem.materials import Material
+from multiscale.geometry import default_hinge
+
+E, H, T = 3500.0, 10.0, 2.0
 
 
 @pytest.fixture(scope="module")
@@ -13,9 +20,12 @@ def hinge(mesh_dir):
 
 
 def test_hinge_stiffness_is_close_to_the_beam_formula(hinge):
-    beam = 3500.0 * 10.0 * 0.6**3 / (12.0 * 3.0)
-    # the neck's ends turn inside the stubs: a little softer than a clamped beam
-    assert 0.75 * beam < hinge.stiffness < 1.05 * beam
+    beam = default_hinge().beam_stiffness(T, E, H)
+    # Euler-Bernoulli over the neck and its fillets, the wall outside rigid: the FEM adds
+    # shear and the rotation of the neck's ends inside the full wall, a little softer
+    assert 0.9 * beam < hinge.stiffness < 1.0 * beam
+    # the fillets make it softer than the neck alone (E h t_h^3 / 12 L_h)
+    assert hinge.stiffness < E * H * 0.6**3 / (12 * 3.0)
 
 
 def test_neo_hookean_hinge_agrees_with_the_linear_law_at_small_rotation(hinge, mesh_dir):
@@ -25,20 +35,33 @@ def test_neo_hookean_hinge_agrees_with_the_linear_law_at_small_rotation(hinge, m
     assert np.all(np.diff(hinge.load) > 0)
 
 
-def test_hinge_stiffness_scales_with_the_cube_of_the_neck(mesh_dir):
-    thin = hinge_bend(hinge_thickness_mm=0.5, max_rotation_rad=0.06, n_steps=2,
-                      mesh_dir=mesh_dir)
-    thick = hinge_bend(hinge_thickness_mm=0.7, max_rotation_rad=0.06, n_steps=2,
-                       mesh_dir=mesh_dir)
-    ratio = thick.stiffness / thin.stiffness
-    assert ratio == pytest.approx((0.7 / 0.5) ** 3, rel=0.15)
+def test_hinge_stiffness_scales_like_the_beam_formula(mesh_dir):
+    thin, thick = (replace(default_hinge(), thickness_mm=t) for t in (0.5, 0.7))
+    k_thin = hinge_bend(hinge=thin, max_rotation_rad=0.06, n_steps=2, mesh_dir=mesh_dir)
+    k_thick = hinge_bend(hinge=thick, max_rotation_rad=0.06, n_steps=2, mesh_dir=mesh_dir)
+    ratio = k_thick.stiffness / k_thin.stiffness
+    beam = thick.beam_stiffness(T, E, H) / thin.beam_stiffness(T, E, H)
+    # shear and the wall around the neck matter more for the thicker neck: within 10 %
+    assert ratio == pytest.approx(beam, rel=0.1)
+    assert ratio < (0.7 / 0.5) ** 3  # the fillets matter less for the thicker neck
+
+
+def _bar_series(hinge, length):
+    """Springs in series over the wall's varying section, E h t(x) per unit length."""
+    end = hinge.notch_end(T)
+    points = [hinge.offset_mm, hinge.offset_mm + hinge.fillet(T),
+              end - hinge.fillet(T), end]
+    per_end = quad(lambda x: 1.0 / float(hinge.thickness_at(T, np.array([x]))[0]), 0.0, end,
+                   points=points, limit=200)[0]
+    return E * H / (2.0 * per_end + (length - 2.0 * end) / T)
 
 
 def test_wall_axial_stiffness_is_close_to_springs_in_series(mesh_dir):
     wall = wall_pull(mesh_dir=mesh_dir)
-    e, h = 3500.0, 10.0
-    series = 1.0 / (3.0 / (e * 0.6 * h) + 17.0 / (e * 2.0 * h))
-    assert 0.85 * series < wall.stiffness < 1.0 * series
+    series = _bar_series(default_hinge(), 20.0)
+    # the clamped ends hold the Poisson contraction and the section changes abruptly at
+    # the notches: the 1D bar is not exact, but within 10 %
+    assert 0.9 * series < wall.stiffness < 1.0 * series
     # linear: force proportional to extension
     np.testing.assert_allclose(wall.load / wall.displacement, wall.stiffness, rtol=1e-6)
 
