@@ -69,3 +69,20 @@ def test_config_file(tmp_path):
     path.write_text("poisson_ratio = 0.7\n")
     with pytest.raises(ConfigError, match="0.5"):
         CalibrationConfig.from_toml(path)
+
+
+def test_the_record_is_made_for_the_printed_ring_and_applies_to_it(run):
+    from multiscale.calibration import check_applies
+    from multiscale.geometry import Ring
+
+    ring = Ring()
+    assert CalibrationConfig.for_ring(ring, 20.0, n_forces=6) == CalibrationConfig(n_forces=6)
+    record = run.calibration
+    assert record.hinge == ring.hinge and record.wall_thickness_mm == ring.wall_thickness
+    assert check_applies(record, ring, [20.0]) == []
+    with pytest.raises(ConfigError, match="16.2 mm disks"):
+        check_applies(record, ring, [16.205])
+    # k_theta of the printed hinge: a little below the beam over the neck and fillets
+    beam = record.fit["hinge"]["beam_formula_nmm_per_rad"]
+    assert beam == pytest.approx(ring.hinge.beam_stiffness(2.0, 3500.0, 10.0))
+    assert 0.9 * beam < record.k_theta_nmm_per_rad < beam
