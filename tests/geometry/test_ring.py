@@ -142,3 +142,42 @@ def test_bad_parameters_raise_with_the_value(kwargs, match):
     value = next(iter(kwargs.values()))
     shown = repr(value) if isinstance(value, str) else f"{value:g}"
     assert shown in str(info.value)
+
+
+def test_cells_smaller_than_their_walls_are_refused():
+    """Issue 10: wall_thickness = 40 printed "phi of one 44 mm disk 25.417"."""
+    with pytest.raises(GeometryError, match="smaller than their walls") as info:
+        Ring(wall_thickness=40.0)
+    text = str(info.value)
+    limit = float(text.rsplit("< ", 1)[1].split(" mm")[0])
+    Ring(wall_thickness=0.99 * limit, hinge_thickness=0.6, hinge_length=1.0)
+    cell = Ring(wall_thickness=0.99 * limit, hinge_length=1.0).cell
+    assert cell.free_area > cell.centerline.area - cell.free_area
+    with pytest.raises(GeometryError):
+        Ring(wall_thickness=1.01 * limit, hinge_length=1.0)
+
+
+def test_disks_that_cannot_fit_are_refused(ring):
+    largest = ring.largest_disk_diameter
+    assert ring.packing_fraction(largest) < 1.0
+    with pytest.raises(GeometryError, match="does not fit a cell"):
+        ring.packing_fraction(largest + 0.01)
+    with pytest.raises(GeometryError, match="phi > 1"):
+        ring.packing_fraction([30.0, 30.0, 30.0])
+    small = Ring(n_cells=40, hinge_length=0.1)
+    summary = small.summary()
+    assert summary["single_disk_packing_fractions"] == {"44": None, "44.5": None, "45": None}
+
+
+def test_geometry_command_refuses_walls_thicker_than_their_cells(tmp_path, capsys):
+    from multiscale.cli import main
+
+    cfg = tmp_path / "ring.toml"
+    cfg.write_text("wall_thickness = 40\n")
+    assert main(["geometry", "--config", str(cfg)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "smaller than their walls" in err and "25.4" not in err
+    cfg.write_text("n_cells = 40\nhinge_length = 0.1\n")
+    assert main(["geometry", "--config", str(cfg)]) == 0
+    line = next(x for x in capsys.readouterr().out.splitlines() if "44 mm disk" in x)
+    assert line.endswith("does not fit")
