@@ -68,8 +68,8 @@ MADE_FOR = (
     "hinge_length_mm", "hinge_fillet_radius_mm", "hinge_offset_mm",
 )
 
-#: Relative tolerance on the disk diameter: the line contact's stiffness depends on the
-#: radius only through ln(4R/a) (Johnson 1985, 5.6), so 1 % in D moves k by about 0.2 %.
+#: Relative tolerance on the disk diameter: the line contact's compliance goes as
+#: 2 ln(4R/a) - 1 with a ~ sqrt(R) (Johnson 1985, 5.6), so 1 % in D moves k by under 0.1 %.
 DISK_DIAMETER_RTOL = 0.01
 #: Tolerance on the walls, the hinge and the height (mm): the same design values.
 _LENGTH_ATOL_MM = 1e-6
