@@ -60,7 +60,8 @@ def register(subparsers, common) -> None:
         description="Press a deformable disk between rigid plates, on another disk or on a PLA "
                     "wall (2D FEM, penalty contact, Newton load stepping) and report the "
                     "approach, the contact half-width and the peak pressure at each force, "
-                    "with Hertz's line-contact values. Units: mm, N, MPa.")
+                    "with Hertz's line-contact values. Units: mm, N, MPa. Meshes are cached "
+                    "under $MULTISCALE_CACHE_DIR (default ~/.cache/multiscale).")
     p.add_argument("--case", choices=("disk-plates", "disk-disk", "disk-wall"),
                    default="disk-plates", help="the contact (default disk-plates)")
     p.add_argument("--diameter", type=float, default=20.0, metavar="MM",
@@ -72,12 +73,14 @@ def register(subparsers, common) -> None:
     p.add_argument("--poisson", type=float, default=0.35, metavar="NU",
                    help="Poisson's ratio (default 0.35)")
     p.add_argument("--forces", default="1,5,10,20,50", metavar="F1,F2,...",
-                   help="contact forces in N (default 1,5,10,20,50)")
+                   help="contact forces in N (default 1,5,10,20,50); refused beyond the "
+                        "small-strain range (peak contact strain p0/E > 0.02: 440 N for the "
+                        "default disk between plates), a warning past 0.01")
     p.add_argument("--plane", choices=("stress", "strain"), default="stress",
                    help="2D idealisation (default stress)")
     p.add_argument("--mesh-size", type=float, default=None, metavar="MM",
                    help="element size at the contact (default: the Hertz half-width at the "
-                        "smallest force / 8)")
+                        "smallest force / 8; refused above half of it)")
     p.add_argument("--out", metavar="DIR", help="write CSV, PNG and ParaView fields (PVD/VTU)")
     p.add_argument("--json", action="store_true", help="print a JSON list, one object per force")
     p.add_argument("--progress", action="store_true", help="show a progress bar")
