@@ -29,6 +29,7 @@ from functools import cached_property
 
 import numpy as np
 
+from multiscale.calibration import check_applies
 from multiscale.geometry import Ring
 from multiscale.geometry.polygon import polygon_area
 from multiscale.ring import _kernels as kern
@@ -84,6 +85,8 @@ class RingModel:
             fill = Fill.parse(fill, seed=seed)
         stiffness = Stiffness.default() if stiffness is None else stiffness
         disks = fill_disks(ring, fill)
+        check_applies(stiffness.calibration, ring, 2.0 * disks.radii_mm,
+                      allow_mismatch=stiffness.allow_mismatch)
         return cls(ring, stiffness, disks.radii_mm, disks.cells, disks.positions_mm, fill,
                    disks.cell_seeds)
 

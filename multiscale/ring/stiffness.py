@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +38,11 @@ class Stiffness:
         Contact exponent (2: linear springs, 5/2: Hertz).
     source : str
         Where the values came from (``"default"``, a file path, ``"parameters"``).
+    calibration : Calibration or None
+        The record they came from (None for the closed-form defaults and plain values);
+        :meth:`RingModel.build` checks that it applies to the ring and the fill.
+    allow_mismatch : bool
+        Apply the record to a ring or fill it does not match, with a warning.
     """
 
     k_pp_n_per_mm: float
@@ -48,6 +53,8 @@ class Stiffness:
     youngs_modulus_mpa: float = PLA_YOUNGS_MPA
     alpha: float = 2.0
     source: str = "parameters"
+    calibration: Calibration | None = field(default=None, repr=False, compare=False)
+    allow_mismatch: bool = field(default=False, repr=False, compare=False)
 
     def __post_init__(self):
         for name, unit in _POSITIVE:
@@ -66,9 +73,10 @@ class Stiffness:
 
     @classmethod
     def from_calibration(cls, calibration: Calibration, source: str | None = None,
-                         **overrides) -> Stiffness:
+                         allow_mismatch: bool = False, **overrides) -> Stiffness:
         """The stiffnesses of a calibration record; keyword overrides (not None) win."""
         values = dict(
+            calibration=calibration, allow_mismatch=bool(allow_mismatch),
             k_pp_n_per_mm=calibration.k_pp_n_per_mm, k_pb_n_per_mm=calibration.k_pb_n_per_mm,
             k_theta_nmm_per_rad=calibration.k_theta_nmm_per_rad,
             wall_axial_rigidity_n=calibration.wall_axial_rigidity_n,
@@ -81,12 +89,18 @@ class Stiffness:
     @classmethod
     def default(cls, **overrides) -> Stiffness:
         """:meth:`multiscale.calibration.Calibration.default` (closed-form PLA estimates)."""
-        return cls.from_calibration(Calibration.default(), source="default", **overrides)
+        return cls.from_calibration(Calibration.default(), source="default",
+                                    **overrides).without_record()
+
+    def without_record(self) -> Stiffness:
+        """A copy that carries no calibration record (nothing to check)."""
+        return replace(self, calibration=None, allow_mismatch=False)
 
     @classmethod
-    def from_file(cls, path: str | Path, **overrides) -> Stiffness:
+    def from_file(cls, path: str | Path, allow_mismatch: bool = False, **overrides) -> Stiffness:
         """The stiffnesses of a calibration record file (JSON, written by the FEM)."""
-        return cls.from_calibration(Calibration.from_json(path), source=str(path), **overrides)
+        return cls.from_calibration(Calibration.from_json(path), source=str(path),
+                                    allow_mismatch=allow_mismatch, **overrides)
 
     def bond_stiffness(self, lengths_mm) -> np.ndarray:
         """Axial stiffness of bonds of the given rest lengths, N/mm."""
@@ -96,7 +110,10 @@ class Stiffness:
         return self.wall_axial_rigidity_n / lengths
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        """Plain data of the stiffnesses (the record they came from is named by ``source``)."""
+        out = asdict(self)
+        del out["calibration"], out["allow_mismatch"]
+        return out
 
     @classmethod
     def from_dict(cls, data: dict) -> Stiffness:

@@ -137,7 +137,18 @@ def _assert_same_ramp(new: Ramp, stored: dict):
         np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-12 * scale, err_msg=name)
     states = np.asarray(stored["states"])
     np.testing.assert_allclose(new.states, states, rtol=0, atol=1e-12 * np.abs(states).max())
-    assert json.loads(json.dumps(new.model)) == stored["model"]
+    _assert_contains(json.loads(json.dumps(new.model)), stored["model"])
+
+
+def _assert_contains(new, stored, path="model"):
+    """Every value of the stored record is in the new one (new records may say more, e.g.
+    the ring's hinge parameters added since)."""
+    if isinstance(stored, dict):
+        for key, value in stored.items():
+            assert key in new, f"{path}.{key} is missing"
+            _assert_contains(new[key], value, f"{path}.{key}")
+    else:
+        assert new == stored, f"{path}: {new!r} != {stored!r}"
 
 
 def test_the_ramps_of_the_code_before_the_split_are_reproduced():
