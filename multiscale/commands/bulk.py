@@ -25,11 +25,12 @@ def _run(args) -> int:
     if args.out:
         ramp.to_json(args.out)
     bc = bulk_curve(model, ramp)
+    b_mpa = bc.bulk_modulus_mpa
     e = model.stiffness.youngs_modulus_mpa
     rows = [{"step": s.step, "pressure_mpa": s.pressure_equivalent_mpa,
              "cord_tension_n": s.cord_tension_n, "cord_fraction": s.cord_fraction,
-             "area_strain": float(bc["area_strain"][i]),
-             "B_over_E": None if bc["B_mpa"][i] != bc["B_mpa"][i] else float(bc["B_mpa"][i] / e),
+             "area_strain": float(bc.area_strain[i]),
+             "B_over_E": None if b_mpa[i] != b_mpa[i] else float(b_mpa[i] / e),
              "rearranged": s.rearranged, "dissipated_nmm": s.dissipated_nmm}
             for i, s in enumerate(ramp.steps)]
     if args.json:

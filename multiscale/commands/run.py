@@ -6,12 +6,10 @@ __all__ = ["register"]
 
 
 def _run(args) -> int:
-    from multiscale.commands.study import print_result
-    from multiscale.studies.runner import default_study, run_study
+    from multiscale.commands.study import run_spec
+    from multiscale.studies.spec import default_study
 
-    study = default_study(args.fill, quick=args.quick)
-    print_result(run_study(study, args.out, progress=args.progress), args.json)
-    return 0
+    return run_spec(default_study(args.fill, quick=args.quick), args)
 
 
 def register(subparsers, common) -> None:
@@ -19,15 +17,16 @@ def register(subparsers, common) -> None:
         "run", parents=[common], help="the main job: the 7-particle ring under bulk and shear",
         description="The default study: the ring with the densest 7-disk packing in every "
                     "cell, a 50-step cord ramp (loading and unloading) and shear ramps at 5 "
-                    "pressures; prints P/E, B/E, G/E, G/B and where the figures are.")
+                    "pressures; prints P/E, B/E, G/E, G/B, the verdict on the paper's "
+                    "trends, the caveats and where the figures are.")
     p.add_argument("--out", default="results/run", metavar="DIR",
                    help="output directory (default: %(default)s)")
     p.add_argument("--fill", default="studies/packings/N7/packings.json:0",
                    help="the packing (default: %(default)s)")
     p.add_argument("--quick", action="store_true",
                    help="a reduced run (10 bulk steps, shear at 2 pressures)")
-    p.add_argument("--progress", action="store_true")
     p.add_argument("--json", action="store_true",
                    help='print {"configurations": {NAME: [{"pressure_over_E", "B_over_E", '
-                        '"G_over_E", "G_over_B"}, ...]}}')
+                        '"G_over_E", "G_over_B", ...}, ...]}, "verdict": [...], '
+                        '"caveats": [...]}')
     p.set_defaults(func=_run)

@@ -27,16 +27,16 @@ def _run(args) -> int:
     if args.out:
         ramp.to_json(args.out)
     sc = shear_curve(model, ramp)
-    up = sc["up"]
+    up = sc.loading
     e = model.stiffness.youngs_modulus_mpa
     try:
-        fit = shear_modulus(sc["force_n"][up], sc["strain"][up], sc["stress_mpa"][up],
+        fit = shear_modulus(sc.force_n[up], sc.strain[up], sc.stress_mpa[up],
                             args.window[0], args.window[1])
         g = fit.modulus
     except Exception:  # noqa: BLE001 - reported as missing
         g = float("nan")
-    rows = [{"step": s.step, "force_n": s.shear_force_n, "strain": float(sc["strain"][i]),
-             "stress_mpa": float(sc["stress_mpa"][i]), "rearranged": s.rearranged}
+    rows = [{"step": s.step, "force_n": s.shear_force_n, "strain": float(sc.strain[i]),
+             "stress_mpa": float(sc.stress_mpa[i]), "rearranged": s.rearranged}
             for i, s in enumerate(ramp.steps)]
     summary = {"pressure_mpa": args.pressure, "pressure_over_E": args.pressure / e,
                "G_mpa": None if g != g else g, "G_over_E": None if g != g else g / e,

@@ -1,5 +1,17 @@
-"""Study files (TOML) -> specs -> runs -> analysis -> reports."""
+"""Studies of the ring under load: study files (TOML) -> specs -> runs -> analysis -> reports.
 
-from multiscale.studies.runner import Study, default_study, run_study
+- :mod:`.spec`: the study file as validated frozen dataclasses (:func:`read_study`);
+- :mod:`.runner`: the ramps of every configuration, saved as they come and reused;
+- :mod:`.analysis`: curves, G fits, table rows (pure, frozen dataclasses);
+- :mod:`.trends`: trends against P and the verdict on the paper's claims;
+- :mod:`.report`: CSV, VTU, PNG and ``summary.md``;
+- :mod:`.pipeline`: :func:`run_study`, all of it.
 
-__all__ = ["Study", "default_study", "run_study"]
+Importing this package imports only the spec (fast, so that a study file is checked
+before the model and matplotlib are loaded); ``run_study`` comes from
+:mod:`multiscale.studies.pipeline`.
+"""
+
+from multiscale.studies.spec import StudySpec, default_study, read_study
+
+__all__ = ["StudySpec", "default_study", "read_study"]

@@ -1,8 +1,9 @@
-r"""Measurements of a study's ramps and its outputs: CSV, PNG, VTU, ``summary.md``.
+r"""Measurements of a study's ramps: curves, fits, table rows and trends (no file I/O).
 
 Uses :mod:`multiscale.measure` for the area strain, the local-slope B, the
 ellipse fit, the shear strain and stress, the G fit in a force window and the
-compression/rearrangement split.
+compression/rearrangement split; :mod:`multiscale.studies.trends` for the
+trends against pressure. Every result is a frozen dataclass.
 
 Shear strain: the paper's :math:`\gamma = (a - b)/(\sqrt2 r)` assumes a
 circular cavity when the shear starts. After a bulk ramp the cavity is already
@@ -20,14 +21,18 @@ when the cavity shears back, so a reversal shows instead of hiding in ``|.|``.
 
 from __future__ import annotations
 
-import csv
+import dataclasses
 import math
-from pathlib import Path
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from multiscale.errors import MultiscaleError
 from multiscale.measure import (
+    CompressionFraction,
+    ShearModulusFit,
     affine_fit,
     affine_shear_strain,
     area_strain,
@@ -38,21 +43,73 @@ from multiscale.measure import (
     shear_stress,
     signed_shear_strain,
 )
+from multiscale.studies.trends import ConfigurationTrends, Verdict, configuration_trends, verdict
 
-__all__ = ["analyse_configuration", "bulk_curve", "shear_curve", "trends", "write_outputs"]
+if TYPE_CHECKING:
+    from multiscale.ring import Ramp, RingModel
+    from multiscale.studies.runner import ConfigurationRun
+
+__all__ = [
+    "BulkCurve",
+    "ConfigurationAnalysis",
+    "ShearCurve",
+    "StudyAnalysis",
+    "TableRow",
+    "analyse_configuration",
+    "analyse_study",
+    "bulk_curve",
+    "compression_of",
+    "fit_shear",
+    "ring_rotation_deg",
+    "shear_curve",
+]
+
+#: Contacts carrying less than this force (N) are not part of a network.
+NETWORK_THRESHOLD_N = 1e-4
+#: Pressure bins of the compression fraction (equal bins from 0 to the top of the ramp).
+COMPRESSION_BINS = 5
 
 
-def _networks(model, ramp, threshold=1e-4):
-    out = []
-    for x in ramp.states:
-        c = model.contacts(x, threshold_n=threshold)
-        out.append((frozenset(map(tuple, c["pp"].tolist())),
-                    frozenset(map(tuple, c["pw"].tolist()))))
-    return out
+@dataclass(frozen=True, eq=False)
+class BulkCurve:
+    r"""A bulk ramp measured at every state; arrays of shape (n,).
+
+    Attributes
+    ----------
+    pressure_mpa : array
+        Equivalent pressure P (cord: :math:`T f/(R h)`), MPa.
+    tension_n, cord_fraction : arrays
+        Cord tension T (N, zero under hydrostatic pressure) and the fraction f of
+        the outer wall it touches.
+    area_strain : array
+        :math:`(A_0 - A)/A_0` of the cavity.
+    bulk_modulus_mpa : array
+        :math:`B = dP/d\gamma_{area}` on the loading branch, MPa (NaN elsewhere).
+    loading : bool array
+        States up to the top of the ramp.
+    rearranged : bool array
+        States whose contact network differs from the previous state's.
+    dissipated_nmm : array
+        Energy dissipated since the previous state, N mm.
+    """
+
+    pressure_mpa: np.ndarray
+    tension_n: np.ndarray
+    cord_fraction: np.ndarray
+    area_strain: np.ndarray
+    bulk_modulus_mpa: np.ndarray
+    loading: np.ndarray
+    rearranged: np.ndarray
+    dissipated_nmm: np.ndarray
+
+    @property
+    def is_cord(self) -> bool:
+        """Whether the ramp was driven by the cord (else by hydrostatic pressure)."""
+        return bool(np.any(self.tension_n))
 
 
-def bulk_curve(model, ramp, a0=None) -> dict:
-    """Pressure, tension, strain and B along a bulk ramp (arrays); ``up`` marks loading."""
+def bulk_curve(model: RingModel, ramp: Ramp, a0: float | None = None) -> BulkCurve:
+    """The :class:`BulkCurve` of ``ramp``; ``a0`` the reference cavity area (first state)."""
     p = ramp.column("pressure_equivalent_mpa")
     a = ramp.column("cavity_area_mm2")
     a0 = a[0] if a0 is None else a0
@@ -67,13 +124,11 @@ def bulk_curve(model, ramp, a0=None) -> dict:
                                         window=min(5, top + 1)).modulus
         except MultiscaleError:
             pass
-    return {"pressure_mpa": p, "tension_n": ramp.column("cord_tension_n"),
-            "cord_fraction": ramp.column("cord_fraction"), "area_strain": strain,
-            "B_mpa": b, "up": up, "rearranged": ramp.column("rearranged"),
-            "dissipated_nmm": ramp.column("dissipated_nmm")}
+    return BulkCurve(p, ramp.column("cord_tension_n"), ramp.column("cord_fraction"), strain,
+                     b, up, ramp.column("rearranged"), ramp.column("dissipated_nmm"))
 
 
-def ring_rotation_deg(model, ramp) -> np.ndarray:
+def ring_rotation_deg(model: RingModel, ramp: Ramp) -> np.ndarray:
     """Rigid turn of the ring (all wall nodes) since the start of ``ramp``, degrees."""
     nodes = np.asarray(ramp.states)[:, : model.n_nodes]
     out = []
@@ -85,13 +140,45 @@ def ring_rotation_deg(model, ramp) -> np.ndarray:
     return np.array(out)
 
 
-def shear_curve(model, ramp) -> dict:
-    """Force, stress, strain (signed affine, and its norm), ellipse and turn along a shear ramp.
+@dataclass(frozen=True, eq=False)
+class ShearCurve:
+    r"""A shear ramp at one pressure measured at every state; arrays of shape (n,).
 
-    ``strain`` is :func:`multiscale.measure.signed_shear_strain` of the cavity nodes
-    against the first state of the ramp (see the module docstring); ``a_mm``, ``b_mm``
-    are the fitted ellipse's semi-axes, kept for comparison with the paper's formula.
+    Attributes
+    ----------
+    pressure_mpa : float
+        The ramp's pressure.
+    force_n, stress_mpa : arrays
+        Tangential force F (N) and :math:`\sigma = F/(2 R h)` (MPa).
+    strain, strain_norm : arrays
+        Signed affine shear strain of the cavity since the ramp's start and its
+        norm (see the module docstring).
+    a_mm, b_mm, ellipse_rms_mm : arrays
+        Semi-axes of the ellipse fitted to the cavity and its rms residual.
+    ring_rotation_deg : array
+        The ring's rigid turn.
+    loading : bool array
+        States up to the largest force.
+    rearranged : bool array
+    dissipated_nmm : array
     """
+
+    pressure_mpa: float
+    force_n: np.ndarray
+    stress_mpa: np.ndarray
+    strain: np.ndarray
+    strain_norm: np.ndarray
+    a_mm: np.ndarray
+    b_mm: np.ndarray
+    ellipse_rms_mm: np.ndarray
+    ring_rotation_deg: np.ndarray
+    loading: np.ndarray
+    rearranged: np.ndarray
+    dissipated_nmm: np.ndarray
+
+
+def shear_curve(model: RingModel, ramp: Ramp) -> ShearCurve:
+    """The :class:`ShearCurve` of ``ramp``."""
     n = model.ring.n_cells
     cavity = np.asarray(ramp.states)[:, :n]
     fits = [fit_ellipse(x) for x in cavity]
@@ -100,273 +187,146 @@ def shear_curve(model, ramp) -> dict:
     top = int(np.argmax(force))
     up = np.zeros(len(force), dtype=bool)
     up[: top + 1] = True
-    return {"force_n": force, "stress_mpa": shear_stress(force, model.ring.outer_radius,
-                                                          model.ring.height),
-            "strain": strain, "strain_norm": affine_shear_strain(cavity),
-            "a_mm": np.array([f.semi_major for f in fits]),
-            "b_mm": np.array([f.semi_minor for f in fits]),
-            "ellipse_rms_mm": np.array([f.rms_residual for f in fits]),
-            "ring_rotation_deg": ring_rotation_deg(model, ramp), "up": up,
-            "rearranged": ramp.column("rearranged"),
-            "dissipated_nmm": ramp.column("dissipated_nmm")}
+    return ShearCurve(
+        pressure_mpa=float(ramp.steps[0].pressure_mpa), force_n=force,
+        stress_mpa=shear_stress(force, model.ring.outer_radius, model.ring.height),
+        strain=strain, strain_norm=affine_shear_strain(cavity),
+        a_mm=np.array([f.semi_major for f in fits]),
+        b_mm=np.array([f.semi_minor for f in fits]),
+        ellipse_rms_mm=np.array([f.rms_residual for f in fits]),
+        ring_rotation_deg=ring_rotation_deg(model, ramp), loading=up,
+        rearranged=ramp.column("rearranged"), dissipated_nmm=ramp.column("dissipated_nmm"))
 
 
-def analyse_configuration(study, model, bulk, shears, conf=None) -> tuple:
-    """One row per shear pressure: P, B, G, G/B (MPa and over E)."""
+def fit_shear(curve: ShearCurve, force_window_n: tuple[float, float]) -> ShearModulusFit | None:
+    """G fitted to the loading branch of ``curve`` in the force window (None if it cannot)."""
+    sel = curve.loading
+    try:
+        return shear_modulus(curve.force_n[sel], curve.strain[sel], curve.stress_mpa[sel],
+                             float(force_window_n[0]), float(force_window_n[1]))
+    except MultiscaleError:
+        return None
+
+
+def compression_of(model: RingModel, ramp: Ramp, curve: BulkCurve,
+                   n_bins: int = COMPRESSION_BINS) -> CompressionFraction | None:
+    """The compression fraction of the loading branch in ``n_bins`` equal pressure bins."""
+    up = curve.loading
+    p_up = curve.pressure_mpa[up]
+    edges = np.linspace(0.0, max(float(p_up.max()), 1e-12), n_bins + 1)
+    networks = []
+    for x in ramp.states[: int(up.sum())]:
+        c = model.contacts(x, threshold_n=NETWORK_THRESHOLD_N)
+        networks.append((frozenset(map(tuple, c["pp"].tolist())),
+                         frozenset(map(tuple, c["pw"].tolist()))))
+    try:
+        return compression_fraction(p_up, curve.area_strain[up], networks, edges)
+    except MultiscaleError:
+        return None
+
+
+@dataclass(frozen=True)
+class TableRow:
+    """One shear pressure of a configuration, MPa (field names: the columns of ``table.csv``)."""
+
+    pressure_mpa: float
+    pressure_over_E: float
+    B_mpa: float
+    B_over_E: float
+    G_mpa: float
+    G_over_E: float
+    G_over_B: float
+    G_fit_r2: float
+    G_fit_points: int
+    ring_rotation_deg: float
+    shear_rearrangements: int
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True, eq=False)
+class ConfigurationAnalysis:
+    """Everything measured on one configuration.
+
+    Attributes
+    ----------
+    name : str
+    youngs_modulus_mpa : float
+        The particles' E, by which pressures and moduli are normalised.
+    bulk : BulkCurve
+    shears : tuple of ShearCurve
+    fits : tuple of ShearModulusFit or None
+        G of each shear curve (None where the window holds too few points).
+    force_window_n : (float, float)
+    rows : tuple of TableRow
+    compression : CompressionFraction or None
+    trends : ConfigurationTrends
+    """
+
+    name: str
+    youngs_modulus_mpa: float
+    bulk: BulkCurve
+    shears: tuple[ShearCurve, ...]
+    fits: tuple[ShearModulusFit | None, ...]
+    force_window_n: tuple[float, float]
+    rows: tuple[TableRow, ...]
+    compression: CompressionFraction | None
+    trends: ConfigurationTrends
+
+
+def _row(bc: BulkCurve, sc: ShearCurve, fit: ShearModulusFit | None, ramp: Ramp,
+         e: float) -> TableRow:
+    up = np.flatnonzero(bc.loading)
+    p = sc.pressure_mpa
+    i = up[int(np.argmin(np.abs(bc.pressure_mpa[up] - p)))]
+    b = float(bc.bulk_modulus_mpa[i])
+    if fit is None:
+        g, r2, npts = math.nan, math.nan, 0
+    else:
+        g, r2, npts = fit.modulus, fit.r_squared, fit.n_points
+    return TableRow(pressure_mpa=p, pressure_over_E=p / e, B_mpa=b, B_over_E=b / e, G_mpa=g,
+                    G_over_E=g / e, G_over_B=g / b if b else math.nan, G_fit_r2=r2,
+                    G_fit_points=npts,
+                    ring_rotation_deg=float(sc.ring_rotation_deg[sc.loading][-1]),
+                    shear_rearrangements=int(np.sum(ramp.column("rearranged")[1:])))
+
+
+def analyse_configuration(run: ConfigurationRun) -> ConfigurationAnalysis:
+    """Curves, G fits, one table row per shear pressure, compression fraction and trends."""
+    model = run.model
     e = model.stiffness.youngs_modulus_mpa
-    bc = bulk_curve(model, bulk)
-    window = study.shear_settings(conf)["force_window_n"]
-    rows = []
-    up = np.flatnonzero(bc["up"])
-    for ramp in shears:
-        p = ramp.steps[0].pressure_mpa
-        i = up[int(np.argmin(np.abs(bc["pressure_mpa"][up] - p)))]
-        b = float(bc["B_mpa"][i])
-        sc = shear_curve(model, ramp)
-        sel = sc["up"]
-        try:
-            fit = shear_modulus(sc["force_n"][sel], sc["strain"][sel], sc["stress_mpa"][sel],
-                                float(window[0]), float(window[1]))
-            g, r2, npts = fit.modulus, fit.r_squared, fit.n_points
-        except MultiscaleError:
-            g, r2, npts = float("nan"), float("nan"), 0
-        rows.append({"pressure_mpa": p, "pressure_over_E": p / e, "B_mpa": b, "B_over_E": b / e,
-                     "G_mpa": g, "G_over_E": g / e, "G_over_B": g / b if b else float("nan"),
-                     "G_fit_r2": r2, "G_fit_points": npts,
-                     "ring_rotation_deg": float(sc["ring_rotation_deg"][sel][-1]),
-                     "shear_rearrangements": int(np.sum(ramp.column("rearranged")[1:]))})
-    return tuple(rows)
+    window = run.spec.shear.force_window_n
+    bc = bulk_curve(model, run.bulk)
+    curves = tuple(shear_curve(model, ramp) for ramp in run.shears)
+    fits = tuple(fit_shear(sc, window) for sc in curves)
+    rows = tuple(_row(bc, sc, fit, ramp, e)
+                 for sc, fit, ramp in zip(curves, fits, run.shears, strict=True))
+    fill = model.fill
+    trends = configuration_trends(
+        run.name, [r.pressure_over_E for r in rows], [r.G_over_E for r in rows],
+        [r.B_over_E for r in rows], [r.G_over_B for r in rows], [r.G_fit_r2 for r in rows],
+        single_disk_mm=fill.diameter_mm if fill.kind == "single" else None)
+    return ConfigurationAnalysis(run.name, e, bc, curves, fits, tuple(window), rows,
+                                 compression_of(model, run.bulk, bc), trends)
 
 
-# ------------------------------------------------------------------- trends
-def _slope(x, y):
-    ok = np.isfinite(x) & np.isfinite(y)
-    if ok.sum() < 2:
-        return float("nan")
-    return float(np.polyfit(x[ok], y[ok], 1)[0])
+@dataclass(frozen=True, eq=False)
+class StudyAnalysis:
+    """The analyses of every configuration of a study and the verdict on the paper's claims."""
+
+    configurations: tuple[ConfigurationAnalysis, ...]
+    verdict: Verdict
+
+    def table(self) -> dict:
+        """``{"configurations": {name: [row, ...]}, "verdict": [...], "caveats": [...]}``."""
+        return {"configurations": {c.name: [r.to_dict() for r in c.rows]
+                                   for c in self.configurations},
+                "verdict": [claim.line() for claim in self.verdict.claims],
+                "caveats": list(self.verdict.caveats)}
 
 
-def trends(rows) -> dict:
-    """Signs of the trends against P of G, B and G/B, and G's relative spread."""
-    p = np.array([r["pressure_over_E"] for r in rows])
-    g = np.array([r["G_over_E"] for r in rows])
-    b = np.array([r["B_over_E"] for r in rows])
-    gb = np.array([r["G_over_B"] for r in rows])
-    db = np.diff(b)
-    fin = np.isfinite(g)
-    spread = float(np.ptp(g[fin]) / np.mean(g[fin])) if fin.sum() >= 2 else float("nan")
-    return {"G_slope": _slope(p, g), "B_slope": _slope(p, b), "GB_slope": _slope(p, gb),
-            "B_rises_fraction": float(np.mean(db[np.isfinite(db)] > 0)) if len(db) else
-            float("nan"), "G_relative_spread": spread}
-
-
-# ------------------------------------------------------------------- outputs
-def _write_csv(path: Path, columns: dict) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    names = list(columns)
-    n = len(next(iter(columns.values())))
-    with open(path, "w", newline="", encoding="utf-8") as fh:
-        w = csv.writer(fh)
-        w.writerow(names)
-        for i in range(n):
-            w.writerow([_fmt(columns[k][i]) for k in names])
-    return path
-
-
-def _fmt(v):
-    if isinstance(v, (bool, np.bool_)):
-        return int(v)
-    if isinstance(v, (int, np.integer)):
-        return int(v)
-    return repr(float(v))
-
-
-def read_csv(path) -> dict:
-    """A CSV of :func:`write_outputs` back as float arrays by column."""
-    with open(path, encoding="utf-8") as fh:
-        rows = list(csv.reader(fh))
-    return {name: np.array([float(r[i]) for r in rows[1:]]) for i, name in enumerate(rows[0])}
-
-
-def write_outputs(result) -> list[Path]:
-    """CSV per curve, PNG per figure, VTU of selected states, and ``summary.md``."""
-    from multiscale.io.vtu import write_state_vtu
-
-    files = []
-    curves = {}
-    for conf in result.configurations:
-        model, e = conf.model, conf.model.stiffness.youngs_modulus_mpa
-        d = conf.directory
-        bc = bulk_curve(model, conf.bulk)
-        files.append(_write_csv(d / "bulk.csv", {
-            "pressure_mpa": bc["pressure_mpa"], "pressure_over_E": bc["pressure_mpa"] / e,
-            "tension_n": bc["tension_n"], "cord_fraction": bc["cord_fraction"],
-            "area_strain": bc["area_strain"], "B_over_E": bc["B_mpa"] / e,
-            "loading": bc["up"], "rearranged": bc["rearranged"],
-            "dissipated_nmm": bc["dissipated_nmm"]}))
-        shear_curves = []
-        for ramp in conf.shears:
-            sc = shear_curve(model, ramp)
-            p = ramp.steps[0].pressure_mpa
-            shear_curves.append((p, sc))
-            files.append(_write_csv(d / f"shear_{p:g}.csv", {
-                "force_n": sc["force_n"], "stress_mpa": sc["stress_mpa"],
-                "strain": sc["strain"], "strain_norm": sc["strain_norm"],
-                "a_mm": sc["a_mm"], "b_mm": sc["b_mm"], "ellipse_rms_mm": sc["ellipse_rms_mm"],
-                "ring_rotation_deg": sc["ring_rotation_deg"], "loading": sc["up"],
-                "rearranged": sc["rearranged"], "dissipated_nmm": sc["dissipated_nmm"]}))
-            top = int(np.argmax(sc["force_n"]))
-            files.append(write_state_vtu(d / f"shear_{p:g}_max_force.vtu", model,
-                                         ramp.states[top], threshold_n=1e-4))
-        top = int(np.argmax(bc["pressure_mpa"]))
-        files.append(write_state_vtu(d / "bulk_max_load.vtu", model, conf.bulk.states[top],
-                                     threshold_n=1e-4))
-        files.append(write_state_vtu(d / "start.vtu", model, conf.bulk.states[0],
-                                     threshold_n=1e-4))
-        up = bc["up"]
-        p_up = bc["pressure_mpa"][up]
-        edges = np.linspace(0.0, max(float(p_up.max()), 1e-12), 6)
-        try:
-            frac = compression_fraction(p_up, bc["area_strain"][up],
-                                        _networks(model, conf.bulk)[: int(up.sum())], edges)
-        except MultiscaleError:
-            frac = None
-        curves[conf.name] = (bc, shear_curves, frac, e)
-        rows = conf.rows
-        files.append(_write_csv(d / "table.csv", {k: [r[k] for r in rows] for k in rows[0]}))
-    files += _figures(result, curves)
-    files.append(_summary(result, curves))
-    return files
-
-
-def _figures(result, curves) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    out = result.out
-    files = []
-    fig, ax = plt.subplots(1, 3, figsize=(15, 4.2))
-    for name, (bc, _, frac, e) in curves.items():
-        load = bc["tension_n"] if bc["tension_n"].any() else bc["pressure_mpa"]
-        ax[0].plot(bc["area_strain"], load, ".-", label=name)
-        ax[1].plot(bc["pressure_mpa"][bc["up"]] / e, bc["B_mpa"][bc["up"]] / e, ".-", label=name)
-        if frac is not None:
-            mids = 0.5 * (frac.bin_edges[1:] + frac.bin_edges[:-1]) / e
-            ax[2].bar(mids, np.nan_to_num(frac.fraction), width=0.8 * np.diff(frac.bin_edges) / e
-                      / max(len(curves), 1), alpha=0.6, label=name)
-    ax[0].set(xlabel="area strain", ylabel="cord tension T (N) or P (MPa)", title="bulk ramp")
-    ax[1].set(xlabel="P / E", ylabel="B / E", title="bulk modulus")
-    ax[2].set(xlabel="P / E", ylabel="<g_C> / (<g_C> + <g_R>)", title="compression fraction")
-    for a in ax:
-        a.legend(fontsize=7)
-    fig.tight_layout()
-    files.append(out / "bulk.png")
-    fig.savefig(files[-1], dpi=110)
-    plt.close(fig)
-    n = len(curves)
-    fig, ax = plt.subplots(1, n + 1, figsize=(4.5 * (n + 1), 4.2), squeeze=False)
-    for k, (name, (_, shear_curves, _, _)) in enumerate(curves.items()):
-        for p, sc in shear_curves:
-            ax[0, k].plot(sc["strain"], sc["force_n"], ".-", label=f"P = {p:g} MPa")
-        ax[0, k].set(xlabel="shear strain", ylabel="F (N)", title=name)
-        ax[0, k].legend(fontsize=7)
-    for conf in result.configurations:
-        p = [r["pressure_over_E"] for r in conf.rows]
-        ax[0, n].plot(p, [r["G_over_E"] for r in conf.rows], "o-", label=conf.name)
-    ax[0, n].set(xlabel="P / E", ylabel="G / E", title="shear modulus")
-    ax[0, n].legend(fontsize=7)
-    fig.tight_layout()
-    files.append(out / "shear.png")
-    fig.savefig(files[-1], dpi=110)
-    plt.close(fig)
-    fig, ax = plt.subplots(figsize=(5.5, 4.2))
-    for conf in result.configurations:
-        ax.plot([r["pressure_over_E"] for r in conf.rows], [r["G_over_B"] for r in conf.rows],
-                "o-", label=conf.name)
-    ax.set(xlabel="P / E", ylabel="G / B", title="G / B")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    files.append(out / "g_over_b.png")
-    fig.savefig(files[-1], dpi=110)
-    plt.close(fig)
-    return files
-
-
-def _word(slope, falls="falls", rises="rises"):
-    if not np.isfinite(slope):
-        return "n/a"
-    return falls if slope < 0 else rises
-
-
-#: G counts as "nearly constant" when (max - min)/mean over the pressures is below this.
-NEARLY_CONSTANT_SPREAD = 0.25
-
-
-def verdict(configurations) -> list[str]:
-    """Markdown lines: for each of the paper's four trends, where this model shows it."""
-    names, t, fits = [], [], []
-    for conf in configurations:
-        names.append(conf.name)
-        t.append(trends(conf.rows))
-        fits += [(r["G_over_E"], r.get("G_fit_r2", float("nan"))) for r in conf.rows]
-
-    def which(test):
-        yes = [n for n, tr in zip(names, t, strict=True) if test(tr)]
-        no = [n for n, tr in zip(names, t, strict=True) if not test(tr)]
-        parts = ([f"yes: {', '.join(yes)}"] if yes else []) + ([f"no: {', '.join(no)}"]
-                                                                 if no else [])
-        return f"{len(yes)} of {len(names)} configurations ({'; '.join(parts)})"
-
-    g = np.array([f[0] for f in fits], dtype=float)
-    r2 = np.array([f[1] for f in fits], dtype=float)
-    lines = [f"- G falls with P: {which(lambda tr: tr['G_slope'] < 0)}.",
-             f"- B mostly rises with P (more than half the steps between pressures): "
-             f"{which(lambda tr: tr['B_rises_fraction'] > 0.5)}.",
-             f"- G/B falls with P for every configuration: "
-             f"{which(lambda tr: tr['GB_slope'] < 0)}."]
-    single = [(c.name, tr) for c, tr in zip(configurations, t, strict=True)
-              if c.model.fill.kind == "single" and c.model.fill.diameter_mm == 45.0]
-    if single:
-        n, tr = single[0]
-        lines.append(f"- G nearly constant for the 45 mm single disk ((max - min)/mean < "
-                     f"{NEARLY_CONSTANT_SPREAD:g}): spread {tr['G_relative_spread']:.2f}, "
-                     f"{'yes' if tr['G_relative_spread'] < NEARLY_CONSTANT_SPREAD else 'no'}.")
-    if len(g):
-        lines.append(f"- Quality of the G fits: {int(np.sum(g < 0))} of {len(g)} negative; "
-                     f"median R^2 {np.nanmedian(r2):.2f} (range {np.nanmin(r2):.2f}-"
-                     f"{np.nanmax(r2):.2f}).")
-    return lines
-
-
-def _summary(result, curves) -> Path:
-    lines = [f"# {result.study.title}", "",
-             f"Computed in {result.seconds:.1f} s. Pressures and moduli over the particles' "
-             "Young's modulus E; B is the local slope dP/d(area strain) on the loading "
-             "branch at the pressure of each shear ramp; G the slope of F/(2Rh) against the "
-             "cavity's affine shear strain (signed; for a circular start the paper's "
-             "(a - b)/(sqrt 2 r)) between the force window's limits.", "",
-             "| configuration | P/E | B/E | G/E | G/B |", "|---|---|---|---|---|"]
-    for conf in result.configurations:
-        for r in conf.rows:
-            lines.append(f"| {conf.name} | {r['pressure_over_E']:.3g} | {r['B_over_E']:.3g} | "
-                         f"{r['G_over_E']:.3g} | {r['G_over_B']:.3g} |")
-    lines += ["", "## Trends against P (does this frictionless DEM reproduce the paper?)", "",
-              "Paper: G falls with P, B mostly rises, G/B falls for every configuration, G "
-              "nearly constant for the 45 mm single disk.", "",
-              "| configuration | G vs P | B vs P (share of rising steps) | G/B vs P | "
-              "G spread (max-min)/mean |", "|---|---|---|---|---|"]
-    for conf in result.configurations:
-        t = trends(conf.rows)
-        lines.append(f"| {conf.name} | {_word(t['G_slope'])} (slope {t['G_slope']:.3g}) | "
-                     f"{_word(t['B_slope'])} ({t['B_rises_fraction']:.0%}) | "
-                     f"{_word(t['GB_slope'])} (slope {t['GB_slope']:.3g}) | "
-                     f"{t['G_relative_spread']:.2f} |")
-    lines += ["", "## Verdict on the paper's four trends", ""] + verdict(result.configurations)
-    lines += ["", "Files: `bulk.png`, `shear.png`, `g_over_b.png`; per configuration "
-              "`bulk.csv`, `shear_P.csv`, `table.csv`, ramps as JSON, VTU states "
-              "(`start.vtu`, `bulk_max_load.vtu`, `shear_P_max_force.vtu`).", ""]
-    path = result.out / "summary.md"
-    path.write_text("\n".join(lines), encoding="utf-8")
-    return path
+def analyse_study(configurations: Sequence[ConfigurationAnalysis]) -> StudyAnalysis:
+    """The study's analysis from those of its configurations."""
+    confs = tuple(configurations)
+    return StudyAnalysis(confs, verdict([c.trends for c in confs]))

@@ -1,112 +1,147 @@
-"""Studies: a reduced study runs, its outputs round-trip, a second run resumes."""
+"""Studies end to end: a reduced study file runs through the command, its outputs
+round-trip, the printed verdict is the one of summary.md, and a second run resumes."""
 
+import io
 import json
+import os
 import time
+from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from multiscale.errors import ConfigError
+from multiscale.cli import main
+from multiscale.io.csv import read_csv
 from multiscale.io.vtu import read_state_vtu
-from multiscale.ring.loads import Ramp
-from multiscale.studies.analysis import read_csv
-from multiscale.studies.runner import Study, run_study
+from multiscale.ring import Ramp
+from multiscale.studies.pipeline import run_study
+from multiscale.studies.spec import read_study
 
 PACKING = Path(__file__).parents[1] / "dem" / "data" / "n7_packing.json"
-STUDIES = Path(__file__).parents[2] / "studies"
+
+REDUCED = """title = "reduced"
+[[configuration]]
+name = "one 45 mm disk"
+fill = "{fill}"
+[bulk]
+load = "cord"
+max_pressure_mpa = 0.03
+steps = 4
+[shear]
+pressures_mpa = [0.01, 0.02]
+max_force_n = 6.0
+steps = 3
+force_window_n = [1.0, 6.0]
+"""
 
 
-def reduced(fill=f"{PACKING}:0", name="7 particles"):
-    return Study.from_dict({
-        "title": "reduced", "configuration": [{"name": name, "fill": fill}],
-        "bulk": {"load": "cord", "max_pressure_mpa": 0.03, "steps": 4},
-        "shear": {"pressures_mpa": [0.01, 0.02], "max_force_n": 6.0, "steps": 3,
-                  "force_window_n": [1.0, 6.0]}})
+def _command(*argv):
+    out, err = io.StringIO(), io.StringIO()
+    with redirect_stdout(out), redirect_stderr(err):
+        status = main(list(argv))
+    return status, out.getvalue(), err.getvalue()
 
 
-def test_reduced_study_writes_everything_and_round_trips(tmp_path):
-    result = run_study(reduced("disk:45", "one 45 mm disk"), tmp_path)
-    d = tmp_path / "one_45_mm_disk"
-    for name in ("bulk.csv", "shear_0.01.csv", "table.csv", "bulk.json", "start.vtu",
+@pytest.fixture(scope="module")
+def reduced(tmp_path_factory):
+    d = tmp_path_factory.mktemp("study")
+    path = d / "reduced.toml"
+    path.write_text(REDUCED.format(fill="disk:45"))
+    out = d / "out"
+    status, stdout, stderr = _command("study", str(path), "--out", str(out))
+    assert status == 0
+    return path, out, stdout, stderr
+
+
+def test_the_study_writes_every_file(reduced):
+    _, out, _, _ = reduced
+    d = out / "one_45_mm_disk"
+    for name in ("bulk.csv", "shear_0.01.csv", "shear_0.02.csv", "compression.csv",
+                 "table.csv", "table.json", "bulk.json", "shear_0.01.json", "start.vtu",
                  "bulk_max_load.vtu", "shear_0.02_max_force.vtu"):
         assert (d / name).exists(), name
     for name in ("bulk.png", "shear.png", "g_over_b.png", "summary.md"):
-        assert (tmp_path / name).exists()
-    conf = result.configurations[0]
-    # CSV
-    bulk = read_csv(d / "bulk.csv")
-    assert np.allclose(bulk["area_strain"][1:], 1 - conf.bulk.column("cavity_area_mm2")[1:]
-                       / conf.bulk.steps[0].cavity_area_mm2)
-    # JSON ramp
-    back = Ramp.from_json(d / "bulk.json")
-    assert back.steps == conf.bulk.steps
-    assert np.array_equal(back.states, conf.bulk.states)
-    # VTU via meshio
+        assert (out / name).exists(), name
+        assert os.stat(out / name).st_mode & 0o777 == 0o644, name
+
+
+def test_the_outputs_round_trip(reduced):
+    _, out, _, _ = reduced
+    d = out / "one_45_mm_disk"
+    bulk = Ramp.from_json(d / "bulk.json")
+    curve = read_csv(d / "bulk.csv")
+    a = bulk.column("cavity_area_mm2")
+    assert np.allclose(curve["area_strain"], (a[0] - a) / a[0], rtol=1e-12, atol=1e-15)
+    assert len(curve["loading"]) == 9 and curve["loading"].sum() == 5  # 0..4..0
     vtu = read_state_vtu(d / "bulk_max_load.vtu")
-    top = int(np.argmax(conf.bulk.column("cord_tension_n")))
-    assert np.allclose(vtu["disk_centres"], conf.model.disks_of(conf.bulk.states[top]))
-    assert np.allclose(vtu["disk_radii"], conf.model.radii_mm)
-    assert len(vtu["walls"]) == conf.model.ring.n_bonds
-    c = conf.model.contacts(conf.bulk.states[top], threshold_n=1e-4)
-    assert np.allclose(np.sort(vtu["contact_forces"]),
-                       np.sort(np.concatenate([c["pp_force"], c["pw_force"]])))
+    assert len(vtu["walls"]) == 80 and len(vtu["disk_radii"]) == 16
+    assert np.allclose(vtu["disk_radii"], 22.5)
     table = json.loads((d / "table.json").read_text())
     assert [r["pressure_mpa"] for r in table["rows"]] == [0.01, 0.02]
-    summary = (tmp_path / "summary.md").read_text()
-    assert "| one 45 mm disk |" in summary and "Trends" in summary
-    assert "Verdict on the paper's four trends" in summary
-    assert "G nearly constant for the 45 mm single disk" in summary
-    assert table["perturbation_entropy"]["shear"] == [[0, 2, 0], [0, 2, 1]]
+    assert table["perturbation_entropy"] == {"bulk": [0, 1], "shear": [[0, 2, 0], [0, 2, 1]]}
+    rows = read_csv(d / "table.csv")
+    assert list(rows["pressure_mpa"]) == [0.01, 0.02]
+    assert np.allclose(rows["G_over_B"], rows["G_mpa"] / rows["B_mpa"], rtol=1e-14)
     # sign conventions: the loaded segment moves along the dead force at every loading
     # step (positive work of the force), and the signed strain of the first sheared step
     # is its norm (positive) by construction
     for p in (0.01, 0.02):
-        ramp = next(r for r in conf.shears if r.steps[0].pressure_mpa == p)
+        ramp = Ramp.from_json(d / f"shear_{p:g}.json")
         top = int(np.argmax(ramp.column("shear_force_n")))
         assert np.all(np.diff(ramp.column("shear_displacement_mm")[: top + 1]) > 0)
-        curve = read_csv(d / f"shear_{p:g}.csv")
-        assert curve["strain"][1] > 0 and curve["strain"][1] == pytest.approx(
-            curve["strain_norm"][1], rel=1e-12)
-        assert np.all(np.abs(curve["strain"]) <= curve["strain_norm"] + 1e-15)
+        shear = read_csv(d / f"shear_{p:g}.csv")
+        assert shear["strain"][1] > 0
+        assert shear["strain"][1] == pytest.approx(shear["strain_norm"][1], rel=1e-12)
+        assert np.all(np.abs(shear["strain"]) <= shear["strain_norm"] + 1e-15)
 
 
-def test_a_second_run_resumes_from_the_saved_ramps(tmp_path):
-    study = reduced("disk:45", "d")
-    run_study(study, tmp_path)
+def test_the_printed_verdict_is_that_of_the_summary(reduced):
+    _, out, stdout, stderr = reduced
+    summary = (out / "summary.md").read_text()
+    assert "| one 45 mm disk | 0.01 |" in summary and "## Trends against P" in summary
+    claims = [line[2:-1] for line in summary.splitlines() if line.startswith("- G")
+              or line.startswith("- B")]
+    assert len(claims) == 4 and claims[3].startswith("G nearly constant for the 45 mm")
+    printed = stdout.splitlines()
+    for claim in claims:
+        assert f"  {claim}" in printed, claim
+    caveats = [line for line in printed if line.startswith("caveat: ")]
+    for caveat in caveats:
+        assert f"- {caveat.removeprefix('caveat: ')}" in summary
+    assert ("## Caveats" in summary) == bool(caveats)
+    # the start line: one line on stderr, before the work, naming what runs
+    assert stderr.count("\n") == 1 and "3 ramps" in stderr and "roughly" in stderr
+
+
+def test_a_second_run_resumes_and_prints_json(reduced):
+    path, out, _, _ = reduced
     t = time.perf_counter()
-    again = run_study(study, tmp_path)
-    assert time.perf_counter() - t < 10.0
-    assert again.configurations[0].bulk.steps[0].cavity_area_mm2 > 0
+    status, stdout, _ = _command("study", str(path), "--out", str(out), "--json")
+    assert status == 0 and time.perf_counter() - t < 10.0
+    data = json.loads(stdout)
+    assert [r["pressure_mpa"] for r in data["configurations"]["one 45 mm disk"]] == [0.01, 0.02]
+    assert len(data["verdict"]) == 4 and isinstance(data["caveats"], list)
+    assert "3 of 3 ramps read back" in (out / "summary.md").read_text()
+
+
+def test_only_the_figures_asked_for_are_drawn(reduced, tmp_path):
+    path, out, _, _ = reduced
+    only = tmp_path / "only.toml"
+    only.write_text(path.read_text() + '[output]\nfigures = ["g_over_b"]\n')
+    for name in ("bulk.png", "shear.png", "g_over_b.png"):
+        (out / name).unlink()
+    result = run_study(read_study(only), out)
+    assert result.reused == 3
+    assert (out / "g_over_b.png").exists()
+    assert not (out / "bulk.png").exists() and not (out / "shear.png").exists()
 
 
 @pytest.mark.slow
 def test_the_seven_particle_ring_study(tmp_path):
-    result = run_study(reduced(), tmp_path)
-    rows = result.table()["configurations"]["7 particles"]
-    assert len(rows) == 2 and all(r["B_over_E"] > 0 for r in rows)
-
-
-@pytest.mark.parametrize("path", sorted(STUDIES.glob("*.toml")))
-def test_study_files_parse(path):
-    study = Study.from_toml(path)
-    assert study.configurations and study.bulk_settings()["steps"] > 0
-
-
-def test_bad_study_keys():
-    with pytest.raises(ConfigError, match="unknown key"):
-        Study.from_dict({"configuration": [{"name": "a", "fill": "empty"}], "bulkk": {}})
-    with pytest.raises(ConfigError, match="configuration"):
-        Study.from_dict({"title": "x"})
-
-
-def test_a_configuration_can_override_the_study_settings():
-    study = Study.from_dict({"configuration": [
-        {"name": "a", "fill": "disk:45", "shear": {"unload": False, "pressures_mpa": [0.02]}},
-        {"name": "b", "fill": "disk:45"}], "shear": {"steps": 4}})
-    a, b = study.configurations
-    assert study.shear_settings(a)["unload"] is False and study.shear_settings(a)["steps"] == 4
-    assert study.shear_settings(a)["pressures_mpa"] == [0.02]
-    assert study.shear_settings(b)["unload"] is True
-    with pytest.raises(ConfigError, match="unknown key"):
-        Study.from_dict({"configuration": [{"name": "a", "fill": "x", "shear": {"stepz": 1}}]})
+    path = tmp_path / "seven.toml"
+    path.write_text(REDUCED.format(fill=f"{PACKING}:0").replace("one 45 mm disk",
+                                                                "7 particles"))
+    result = run_study(read_study(path), tmp_path / "out")
+    rows = result.analysis.configurations[0].rows
+    assert len(rows) == 2 and all(r.B_over_E > 0 for r in rows)

@@ -1,0 +1,154 @@
+"""The files of a study: CSV per curve, VTU states, PNG figures and ``summary.md``.
+
+Per configuration (under ``OUT/<configuration>/``, written as soon as it is
+analysed, :func:`write_configuration`): ``bulk.csv``, ``shear_<P>.csv``,
+``compression.csv``, ``table.csv``, ``table.json`` and the VTU states
+``start.vtu``, ``bulk_max_load.vtu`` and ``shear_<P>_max_force.vtu``. For the study
+(:func:`write_study`): the figures of ``[output] figures`` (``bulk.png``,
+``shear.png``, ``g_over_b.png``) and ``summary.md``.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import numpy as np
+
+from multiscale.figures.study import bulk_figure, g_over_b_figure, shear_figure
+from multiscale.io._atomic import write_atomic
+from multiscale.io.csv import write_csv, write_csv_rows
+from multiscale.io.json import write_json_atomic
+from multiscale.io.vtu import write_state_vtu
+from multiscale.studies.analysis import (
+    NETWORK_THRESHOLD_N,
+    BulkCurve,
+    ConfigurationAnalysis,
+    ShearCurve,
+    StudyAnalysis,
+)
+from multiscale.studies.runner import ConfigurationRun
+from multiscale.studies.trends import NEARLY_CONSTANT_SPREAD, POOR_FIT_R2
+
+__all__ = ["FIGURE_WRITERS", "summary_text", "write_configuration", "write_study"]
+
+log = logging.getLogger(__name__)
+
+#: The figure writers by name (``[output] figures``).
+FIGURE_WRITERS = {"bulk": bulk_figure, "shear": shear_figure, "g_over_b": g_over_b_figure}
+
+
+def _bulk_columns(bc: BulkCurve, e: float) -> dict:
+    return {"pressure_mpa": bc.pressure_mpa, "pressure_over_E": bc.pressure_mpa / e,
+            "tension_n": bc.tension_n, "cord_fraction": bc.cord_fraction,
+            "area_strain": bc.area_strain, "B_over_E": bc.bulk_modulus_mpa / e,
+            "loading": bc.loading, "rearranged": bc.rearranged,
+            "dissipated_nmm": bc.dissipated_nmm}
+
+
+def _shear_columns(sc: ShearCurve) -> dict:
+    return {"force_n": sc.force_n, "stress_mpa": sc.stress_mpa, "strain": sc.strain,
+            "strain_norm": sc.strain_norm, "a_mm": sc.a_mm, "b_mm": sc.b_mm,
+            "ellipse_rms_mm": sc.ellipse_rms_mm, "ring_rotation_deg": sc.ring_rotation_deg,
+            "loading": sc.loading, "rearranged": sc.rearranged,
+            "dissipated_nmm": sc.dissipated_nmm}
+
+
+def write_configuration(run: ConfigurationRun, analysis: ConfigurationAnalysis) -> list[Path]:
+    """The CSV, JSON and VTU files of one configuration; returns their paths."""
+    d, model, e = run.directory, run.model, analysis.youngs_modulus_mpa
+    files = [write_csv(d / "bulk.csv", _bulk_columns(analysis.bulk, e))]
+    for sc, ramp in zip(analysis.shears, run.shears, strict=True):
+        name = f"shear_{sc.pressure_mpa:g}"
+        files.append(write_csv(d / f"{name}.csv", _shear_columns(sc)))
+        top = int(np.argmax(sc.force_n))
+        files.append(write_state_vtu(d / f"{name}_max_force.vtu", model, ramp.states[top],
+                                     threshold_n=NETWORK_THRESHOLD_N))
+    top = int(np.argmax(analysis.bulk.pressure_mpa))
+    files.append(write_state_vtu(d / "bulk_max_load.vtu", model, run.bulk.states[top],
+                                 threshold_n=NETWORK_THRESHOLD_N))
+    files.append(write_state_vtu(d / "start.vtu", model, run.bulk.states[0],
+                                 threshold_n=NETWORK_THRESHOLD_N))
+    # PVD CALL POINT (issue 10 item 9): when multiscale.io.vtu has its PVD time-series
+    # writer, write one series per ramp here (every step of run.bulk and of each of
+    # run.shears, e.g. d / "bulk.pvd" and d / f"shear_{p:g}.pvd") and append the paths.
+    c = analysis.compression
+    if c is not None:
+        files.append(write_csv(d / "compression.csv", {
+            "p_min_mpa": c.bin_edges[:-1], "p_max_mpa": c.bin_edges[1:],
+            "compression_fraction": c.fraction, "gamma_c": c.gamma_c, "gamma_r": c.gamma_r,
+            "rearrangements": c.n_events, "steps": c.n_steps}))
+    rows = [r.to_dict() for r in analysis.rows]
+    files.append(write_csv_rows(d / "table.csv", rows))
+    files.append(write_json_atomic(d / "table.json", {
+        "name": run.name, "rows": rows, "model": model.describe(), "seed": run.seed,
+        "perturbation_mm": run.imperfection_mm,
+        "perturbation_entropy": run.perturbation_entropy,
+        "caveats": list(analysis.trends.caveats)}))
+    return files
+
+
+def _g(value: float) -> str:
+    return f"{value:.3g}" if np.isfinite(value) else "n/a"
+
+
+def summary_text(title: str, seconds: float, reused: int, n_ramps: int,
+                 analysis: StudyAnalysis, figures: tuple[str, ...]) -> str:
+    """The text of ``summary.md``."""
+    confs = analysis.configurations
+    reuse = f"; {reused} of {n_ramps} ramps read back from an earlier run" if reused else ""
+    lines = [f"# {title}", "",
+             f"Computed in {seconds:.1f} s{reuse}. Pressures and moduli over the particles' "
+             "Young's modulus E; B is the local slope dP/d(area strain) on the loading "
+             "branch at the pressure of each shear ramp; G the slope of F/(2Rh) against the "
+             "cavity's affine shear strain (signed; for a circular start the paper's "
+             "(a - b)/(sqrt 2 r)) between the force window's limits.", "",
+             "| configuration | P (MPa) | P/E | B/E | G/E | G/B | R^2 of G |",
+             "|---|---|---|---|---|---|---|"]
+    for c in confs:
+        for r in c.rows:
+            lines.append(f"| {c.name} | {r.pressure_mpa:g} | {r.pressure_over_E:.3g} | "
+                         f"{_g(r.B_over_E)} | {_g(r.G_over_E)} | {_g(r.G_over_B)} | "
+                         f"{r.G_fit_r2:.2f} |")
+    lines += ["", "## Trends against P", "",
+              "A quantity falls (rises) when it falls (rises) from every pressure to the next; "
+              "otherwise it is mixed, and the least-squares slope (per unit of P/E) says where "
+              "it leans. The spread of G is max - min, and that over |mean G|.", "",
+              "| configuration | G/E vs P/E | B/E vs P/E | G/B vs P/E | G/E spread "
+              "(max - min; over abs(mean)) |", "|---|---|---|---|---|"]
+    for c in confs:
+        t = c.trends
+        lines.append(f"| {c.name} | {t.g.describe()} | {t.b.describe()} | "
+                     f"{t.g_over_b.describe()} | {_g(t.g.spread)}; "
+                     f"{_g(t.g.relative_spread)} |")
+    lines += ["", "## Verdict on the paper's four trends", "",
+              "Paper: G falls with P, B mostly rises, G/B falls for every configuration, G "
+              f"nearly constant for the 45 mm single disk ((max - min)/|mean| < "
+              f"{NEARLY_CONSTANT_SPREAD:g}).", ""]
+    lines += [f"- {claim.line()}." for claim in analysis.verdict.claims]
+    g = np.array([r.G_over_E for c in confs for r in c.rows], dtype=float)
+    r2 = np.array([r.G_fit_r2 for c in confs for r in c.rows], dtype=float)
+    if np.any(np.isfinite(r2)):
+        lines.append(f"- Quality of the G fits: {int(np.sum(g < 0))} of {len(g)} negative, "
+                     f"{int(np.sum(r2 < POOR_FIT_R2))} with R^2 < {POOR_FIT_R2:g}; median R^2 "
+                     f"{np.nanmedian(r2):.2f} (range {np.nanmin(r2):.2f}-{np.nanmax(r2):.2f}).")
+    caveats = analysis.verdict.caveats
+    if caveats:
+        lines += ["", "## Caveats", ""] + [f"- {c.removeprefix('caveat: ')}" for c in caveats]
+    pngs = ", ".join(f"`{name}.png`" for name in figures) or "none"
+    lines += ["", f"Files: figures {pngs}; per configuration `bulk.csv`, `shear_P.csv`, "
+              "`compression.csv`, `table.csv`, `table.json`, ramps as JSON, VTU states "
+              "(`start.vtu`, `bulk_max_load.vtu`, `shear_P_max_force.vtu`).", ""]
+    return "\n".join(lines)
+
+
+def write_study(out: Path, title: str, seconds: float, reused: int, n_ramps: int,
+                analysis: StudyAnalysis, figures: tuple[str, ...]) -> list[Path]:
+    """The figures named in ``figures`` and ``summary.md`` under ``out``."""
+    out = Path(out)
+    files = [FIGURE_WRITERS[name](analysis.configurations, out / f"{name}.png")
+             for name in figures]
+    text = summary_text(title, seconds, reused, n_ramps, analysis, figures)
+    files.append(write_atomic(out / "summary.md", lambda fh: fh.write(text)))
+    log.info("wrote %d files under %s", len(files), out)
+    return files

@@ -1,0 +1,467 @@
+"""Study files (TOML) as validated, frozen specs.
+
+A study names configurations (fills of the ring) and the loads applied to each: a
+bulk ramp (cord or pressure, loading and unloading) and shear ramps at several
+pressures. File layout; every key but ``configuration`` (with its ``name`` and
+``fill``) is optional, and the defaults are the fields' defaults below (the only
+place they are written)::
+
+    title = "G/B vs P"
+    figure = "Fig. 6"                 # free text: what the study reproduces
+    seed = 1                          # master seed: imperfections and random fills
+    imperfection_mm = 1e-3            # random displacement of the wall nodes at the start
+                                      # of the bulk ramp and of every shear ramp (seeded)
+    force_tolerance_n = 1e-6
+    [ring]                            # Ring parameters (multiscale.geometry.Ring)
+    [stiffness]                       # calibration = "cal.json", and/or k_pp_n_per_mm, ...
+    [[configuration]]
+    name = "7 particles"
+    fill = "studies/packings/N7/packings.json:0"   # or "disk:44.5", "random:25", "empty"
+    seed = 0                          # added to 1000 * the master seed
+    shear = { unload = false }        # optional: this configuration's own settings
+    [bulk]                            # BulkSpec
+    load = "cord"
+    max_pressure_mpa = 0.07
+    steps = 50
+    [shear]                           # ShearSpec
+    pressures_mpa = [0.005, 0.01, 0.02, 0.04, 0.06]
+    force_window_n = [2.0, 10.0]
+    [output]
+    figures = ["bulk", "shear", "g_over_b"]
+
+:func:`read_study` checks every value before anything runs (well under a second):
+types, signs, non-empty lists, unknown and missing keys, force windows that are
+reversed or hold fewer than two loading steps, shear pressures above the bulk
+ramp, unknown figure names, and configuration names that are repeated or share a
+directory on disk. Errors are :class:`multiscale.errors.ConfigError` naming the
+file, the key and the fix.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+from multiscale._validate import dataclass_from_mapping
+from multiscale.errors import ConfigError, MultiscaleError, ParameterError
+from multiscale.geometry import Ring
+from multiscale.io.toml import read_toml
+from multiscale.ring import Fill, Load, Stiffness, bulk_loads, shear_loads
+from multiscale.studies._checks import flag, integer, number, number_list, slug, text
+
+__all__ = [
+    "FIGURES",
+    "BulkSpec",
+    "ConfigurationSpec",
+    "OutputSpec",
+    "ShearSpec",
+    "StudySpec",
+    "default_study",
+    "read_study",
+]
+
+#: The figures a study can write (``[output] figures``), in the order written.
+FIGURES = ("bulk", "shear", "g_over_b")
+#: Kinds of bulk load.
+LOADS = ("cord", "pressure")
+
+
+def _set(obj, name: str, value) -> None:
+    object.__setattr__(obj, name, value)
+
+
+@dataclass(frozen=True)
+class BulkSpec:
+    """The bulk ramp: ``0 -> max`` in ``steps`` equal steps (and back with ``unload``).
+
+    Attributes
+    ----------
+    load : {"cord", "pressure"}
+        A cord of tension up to :math:`T = P_{max} R h` (N), or hydrostatic pressure.
+    max_pressure_mpa : float
+        Largest pressure, MPa.
+    steps : int
+        Loading steps (>= 2: B is a local slope over at least 3 states).
+    unload : bool
+        Unload back to zero after the top.
+    stability : bool
+        Check every converged state for a negative curvature and leave it.
+    """
+
+    load: str = "cord"
+    max_pressure_mpa: float = 0.07
+    steps: int = 50
+    unload: bool = True
+    stability: bool = True
+
+    def __post_init__(self):
+        _set(self, "load", text("load", self.load, "cord", LOADS))
+        _set(self, "max_pressure_mpa",
+             number("max_pressure_mpa", self.max_pressure_mpa, 0.07, "MPa"))
+        _set(self, "steps", integer("steps", self.steps, 2, 50))
+        _set(self, "unload", flag("unload", self.unload))
+        _set(self, "stability", flag("stability", self.stability))
+
+    def loads(self, ring: Ring) -> list[Load]:
+        """The loads of the ramp on ``ring`` (cord: :math:`T_{max} = P_{max} R h`)."""
+        if self.load == "cord":
+            return bulk_loads(self.max_pressure_mpa * ring.outer_radius * ring.height,
+                              self.steps, self.unload, kind="cord")
+        return bulk_loads(self.max_pressure_mpa, self.steps, self.unload)
+
+    @property
+    def n_states(self) -> int:
+        """Load steps of the ramp, the unloaded start included."""
+        return self.steps + 1 + (self.steps if self.unload else 0)
+
+
+@dataclass(frozen=True)
+class ShearSpec:
+    """The shear ramps: force ``0 -> max_force_n`` (and back) at each pressure.
+
+    Attributes
+    ----------
+    pressures_mpa : tuple of float
+        Pressures of the shear ramps, MPa (> 0, distinct, on the bulk ramp).
+    max_force_n : float
+        Largest tangential force, N.
+    steps : int
+        Loading steps of each ramp.
+    unload : bool
+        Unload back to zero force.
+    force_window_n : (float, float)
+        ``(f_min, f_max)``, N: G is fitted to the loading steps with forces in it
+        (at least two of them).
+    stability : bool
+        As :attr:`BulkSpec.stability`.
+    """
+
+    pressures_mpa: tuple[float, ...] = (0.005, 0.01, 0.02, 0.04, 0.06)
+    max_force_n: float = 12.0
+    steps: int = 12
+    unload: bool = True
+    force_window_n: tuple[float, float] = (2.0, 10.0)
+    stability: bool = True
+
+    def __post_init__(self):
+        pressures = number_list("pressures_mpa", self.pressures_mpa, [0.01, 0.02], "MPa")
+        if min(pressures) <= 0.0:
+            raise ParameterError(f"pressures_mpa = {list(pressures)!r}: every pressure must be "
+                                 "> 0 MPa, e.g. pressures_mpa = [0.01, 0.02]")
+        names = [f"{p:g}" for p in pressures]
+        repeated = sorted({n for n in names if names.count(n) > 1})
+        if repeated:
+            raise ParameterError(
+                f"pressures_mpa = {list(pressures)!r}: {', '.join(repeated)} MPa given twice "
+                "(as written to shear_P.csv); give each pressure once")
+        _set(self, "pressures_mpa", pressures)
+        _set(self, "max_force_n", number("max_force_n", self.max_force_n, 12.0, "N"))
+        _set(self, "steps", integer("steps", self.steps, 1, 12))
+        _set(self, "unload", flag("unload", self.unload))
+        _set(self, "stability", flag("stability", self.stability))
+        window = number_list("force_window_n", self.force_window_n, [2.0, 10.0], "N")
+        if len(window) != 2:
+            raise ParameterError(f"force_window_n = {list(window)!r}: give two forces "
+                                 "[f_min, f_max] in N, e.g. force_window_n = [2.0, 10.0]")
+        f_min, f_max = window
+        if f_min < 0.0:
+            raise ParameterError(f"force_window_n = {list(window)!r}: forces must be >= 0 N, "
+                                 "e.g. force_window_n = [2.0, 10.0]")
+        if f_min > f_max:
+            raise ParameterError(f"force_window_n = {list(window)!r} is reversed: give "
+                                 f"[f_min, f_max], force_window_n = [{f_max:g}, {f_min:g}]")
+        if f_min == f_max:
+            raise ParameterError(f"force_window_n = {list(window)!r} is empty: give "
+                                 "f_min < f_max, e.g. force_window_n = [2.0, 10.0]")
+        _set(self, "force_window_n", (f_min, f_max))
+        inside = [f for f in self.loading_forces_n() if f_min <= f <= f_max]
+        if len(inside) < 2:
+            raise ParameterError(
+                f"force_window_n = {list(window)!r} holds {len(inside)} of the loading forces "
+                f"(0 to max_force_n = {self.max_force_n:g} N in steps = {self.steps} steps of "
+                f"{self.max_force_n / self.steps:g} N); G is a straight-line fit and needs at "
+                "least 2: widen the window, raise steps, or raise max_force_n")
+
+    def loading_forces_n(self) -> list[float]:
+        """The forces of the loading half of every shear ramp, N."""
+        return [load.shear_force_n for load in shear_loads(0.0, self.max_force_n, self.steps,
+                                                            unload=False)]
+
+    def loads(self, pressure_mpa: float) -> list[Load]:
+        """The loads of the shear ramp at ``pressure_mpa``."""
+        return shear_loads(pressure_mpa, self.max_force_n, self.steps, self.unload)
+
+    @property
+    def n_states(self) -> int:
+        """Load steps of one shear ramp, the unsheared start included."""
+        return self.steps + 1 + (self.steps if self.unload else 0)
+
+
+@dataclass(frozen=True)
+class OutputSpec:
+    """What a study writes besides its CSV, VTU and ``summary.md``: the figures (PNG)."""
+
+    figures: tuple[str, ...] = FIGURES
+
+    def __post_init__(self):
+        value = self.figures
+        if isinstance(value, str) or not isinstance(value, (list, tuple)):
+            raise ParameterError(f"figures = {value!r}: give a list of figure names, e.g. "
+                                 f"figures = {list(FIGURES)!r}")
+        for name in value:
+            if name not in FIGURES:
+                raise ParameterError(f"figures = {list(value)!r}: unknown figure {name!r}; the "
+                                     f"figures are {', '.join(map(repr, FIGURES))}")
+        _set(self, "figures", tuple(dict.fromkeys(value)))
+
+
+@dataclass(frozen=True)
+class ConfigurationSpec:
+    """One fill of a study, with its own bulk and shear settings (the study's, overridden).
+
+    Attributes
+    ----------
+    name : str
+        Shown in tables and figures; its :attr:`directory` holds the outputs.
+    fill : str
+        Short form of :meth:`multiscale.ring.Fill.parse`.
+    seed : int
+        Added to 1000 x the study's seed (:meth:`StudySpec.seed_of`).
+    bulk, shear : BulkSpec, ShearSpec
+    """
+
+    name: str
+    fill: str
+    seed: int = 0
+    bulk: BulkSpec = BulkSpec()
+    shear: ShearSpec = ShearSpec()
+
+    def __post_init__(self):
+        _set(self, "name", text("name", self.name, "7 particles"))
+        if not self.directory:
+            raise ParameterError(f"name = {self.name!r}: needs a letter or digit (it names "
+                                 "the output directory)")
+        text("fill", self.fill, "disk:45")
+        try:
+            Fill.parse(self.fill)
+        except MultiscaleError as exc:
+            message = str(exc)
+            if repr(self.fill) not in message:
+                message = f"fill = {self.fill!r}: {message}"
+            raise ParameterError(message) from None
+        _set(self, "seed", integer("seed", self.seed, 0, 0))
+        top = self.bulk.max_pressure_mpa
+        above = [p for p in self.shear.pressures_mpa if p > top]
+        if above:
+            raise ParameterError(
+                f"shear pressures_mpa {', '.join(f'{p:g}' for p in above)} above the bulk "
+                f"ramp's max_pressure_mpa = {top:g}: the shear starts from a state of the bulk "
+                "ramp; raise [bulk] max_pressure_mpa or lower the pressures")
+
+    @property
+    def directory(self) -> str:
+        """The name of the configuration's output directory (see :func:`_checks.slug`)."""
+        return slug(self.name)
+
+
+@dataclass(frozen=True, eq=False)
+class StudySpec:
+    """A validated study (see the module docstring); build with :func:`read_study`.
+
+    Attributes
+    ----------
+    title : str
+    configurations : tuple of ConfigurationSpec
+        Non-empty, with distinct names and output directories.
+    source : str
+        The file (or what stood for it) named in messages.
+    figure : str
+    seed : int
+        Master seed (>= 0).
+    imperfection_mm : float
+        Standard deviation of the seeded displacement of the wall nodes, mm (>= 0).
+    force_tolerance_n : float
+        Convergence of every relaxation: largest force below this, N.
+    ring : Ring
+    stiffness : Stiffness
+    bulk, shear : BulkSpec, ShearSpec
+        The study's settings (each configuration holds its own, resolved).
+    output : OutputSpec
+    """
+
+    title: str
+    configurations: tuple[ConfigurationSpec, ...]
+    source: str = "study"
+    figure: str = ""
+    seed: int = 0
+    imperfection_mm: float = 1e-3
+    force_tolerance_n: float = 1e-6
+    ring: Ring = field(default_factory=Ring)
+    stiffness: Stiffness = field(default_factory=Stiffness.default)
+    bulk: BulkSpec = BulkSpec()
+    shear: ShearSpec = ShearSpec()
+    output: OutputSpec = OutputSpec()
+
+    def __post_init__(self):
+        _set(self, "title", text("title", self.title, "G/B vs P"))
+        if not isinstance(self.figure, str):
+            raise ParameterError(f"figure = {self.figure!r}: give a string, e.g. "
+                                 "figure = 'Fig. 6'")
+        _set(self, "seed", integer("seed", self.seed, 0, 1))
+        _set(self, "imperfection_mm",
+             number("imperfection_mm", self.imperfection_mm, 1e-3, "mm", strict=False))
+        _set(self, "force_tolerance_n",
+             number("force_tolerance_n", self.force_tolerance_n, 1e-6, "N"))
+        confs = tuple(self.configurations)
+        if not confs:
+            raise ParameterError("no [[configuration]]: add at least one, e.g. "
+                                 "[[configuration]] name = 'one 45 mm disk' fill = 'disk:45'")
+        by_directory: dict[str, str] = {}
+        for conf in confs:
+            other = by_directory.get(conf.directory)
+            if other == conf.name:
+                raise ParameterError(f"configuration name = {conf.name!r} given twice; give "
+                                     "every configuration its own name")
+            if other is not None:
+                raise ParameterError(
+                    f"configuration names {other!r} and {conf.name!r} both write to "
+                    f"{conf.directory}/ (letters and digits kept, the rest '_', lower case); "
+                    "rename one")
+            by_directory[conf.directory] = conf.name
+        _set(self, "configurations", confs)
+
+    # ------------------------------------------------------------ building
+    @classmethod
+    def from_mapping(cls, data: dict, source: str = "study") -> StudySpec:
+        """The spec of a study file's contents; errors name ``source``, the key and the fix."""
+        if not isinstance(data, dict):
+            raise ConfigError(f"{source}: expected a TOML table, got {type(data).__name__}")
+        _known(data, _TOML_KEYS, source, "key")
+        if "configuration" not in data:
+            raise ConfigError(f"{source}: missing [[configuration]]: add at least one, e.g. "
+                              "[[configuration]] with name = 'one 45 mm disk' and "
+                              "fill = 'disk:45'")
+        values = {k: v for k, v in data.items()
+                  if k not in ("configuration", "ring", "stiffness", "bulk", "shear", "output")}
+        bulk_table = _table(data.get("bulk", {}), f"{source} [bulk]")
+        shear_table = _table(data.get("shear", {}), f"{source} [shear]")
+        values["bulk"] = dataclass_from_mapping(BulkSpec, bulk_table, f"{source} [bulk]")
+        values["shear"] = dataclass_from_mapping(ShearSpec, shear_table, f"{source} [shear]")
+        values["output"] = dataclass_from_mapping(
+            OutputSpec, _table(data.get("output", {}), f"{source} [output]"),
+            f"{source} [output]")
+        values["ring"] = _ring(data.get("ring", {}), source)
+        values["stiffness"] = _stiffness(data.get("stiffness", {}), source)
+        confs = data["configuration"]
+        if not isinstance(confs, list):
+            raise ConfigError(f"{source}: configuration must be an array of tables: write "
+                              "each as [[configuration]] (double brackets)")
+        values["configurations"] = tuple(
+            _configuration(c, i, source, bulk_table, shear_table) for i, c in enumerate(confs))
+        values.setdefault("title", source)
+        return _build(cls, {**values, "source": source}, source)
+
+    # --------------------------------------------------------------- sizes
+    def seed_of(self, conf: ConfigurationSpec) -> int:
+        """The seed of ``conf``'s imperfections and random fill: 1000 x seed + its own."""
+        return self.seed * 1000 + conf.seed
+
+    def n_ramps(self) -> int:
+        """Ramps of the study: one bulk ramp and one per shear pressure, per configuration."""
+        return sum(1 + len(c.shear.pressures_mpa) for c in self.configurations)
+
+    def n_load_steps(self) -> int:
+        """Relaxations of the study (load steps of every ramp, and the pressurisations)."""
+        return sum(c.bulk.n_states + len(c.shear.pressures_mpa) * (c.shear.n_states + 1)
+                   for c in self.configurations)
+
+
+def _known(data: dict, known, where: str, noun: str) -> None:
+    unknown = sorted(set(data) - set(known))
+    if unknown:
+        raise ConfigError(f"{where}: unknown {noun}(s) {', '.join(map(repr, unknown))}; valid "
+                          f"{noun}s are {', '.join(sorted(known))}")
+
+
+def _table(value, where: str) -> dict:
+    if not isinstance(value, dict):
+        raise ConfigError(f"{where}: expected a TOML table (key = value lines under the "
+                          f"header, or {{ ... }}), got {value!r}")
+    return value
+
+
+def _build(cls, values: dict, where: str):
+    try:
+        return cls(**values)
+    except ParameterError as exc:
+        raise ConfigError(f"{where}: {exc}") from None
+
+
+def _configuration(data, index: int, source: str, bulk: dict, shear: dict) -> ConfigurationSpec:
+    where = f"{source} [[configuration]] {index + 1}"
+    data = _table(data, where)
+    if isinstance(data.get("name"), str):
+        where = f"{where} ({data['name']!r})"
+    _known(data, [f.name for f in fields(ConfigurationSpec)], where, "key")
+    for key, example in (("name", "'one 45 mm disk'"), ("fill", "'disk:45'")):
+        if key not in data:
+            raise ConfigError(f"{where}: missing key {key!r}: add {key} = {example}")
+    values = dict(data)
+    own_bulk = _table(data.get("bulk", {}), f"{where} bulk")
+    own_shear = _table(data.get("shear", {}), f"{where} shear")
+    values["bulk"] = dataclass_from_mapping(BulkSpec, bulk | own_bulk, f"{where} bulk")
+    values["shear"] = dataclass_from_mapping(ShearSpec, shear | own_shear, f"{where} shear")
+    return _build(ConfigurationSpec, values, where)
+
+
+def _ring(values, source: str) -> Ring:
+    values = _table(values, f"{source} [ring]")
+    try:
+        return Ring.from_mapping(values)
+    except MultiscaleError as exc:
+        raise ConfigError(f"{source} [ring]: {exc}") from None
+
+
+_STIFFNESS_KEYS = tuple(f.name for f in fields(Stiffness) if f.name != "source") + (
+    "calibration",)
+
+
+def _stiffness(values, source: str) -> Stiffness:
+    where = f"{source} [stiffness]"
+    values = dict(_table(values, where))
+    _known(values, _STIFFNESS_KEYS, where, "key")
+    path = values.pop("calibration", None)
+    try:
+        if path is not None:
+            text("calibration", path, "cal.json")
+            return Stiffness.from_file(path, **values)
+        return Stiffness.default(**values)
+    except MultiscaleError as exc:
+        raise ConfigError(f"{where}: {exc}") from None
+
+
+_TOML_KEYS = tuple(f.name for f in fields(StudySpec)
+                   if f.name not in ("configurations", "source")) + ("configuration",)
+
+
+def read_study(path: str | Path) -> StudySpec:
+    """The validated spec of a study file (TOML); raises :class:`ConfigError`."""
+    return StudySpec.from_mapping(read_toml(path, what="study file"), source=str(path))
+
+
+def default_study(fill: str = "studies/packings/N7/packings.json:0",
+                  quick: bool = False) -> StudySpec:
+    """The main job: the 7-particle ring, a 50-step cord ramp and shear at 5 pressures.
+
+    ``quick``: 10 bulk steps and shear at 2 pressures with 5 steps (for tests).
+    """
+    shear = ShearSpec(pressures_mpa=(0.01, 0.02, 0.03, 0.045, 0.06))
+    bulk = BulkSpec()
+    if quick:
+        bulk = dataclasses.replace(bulk, steps=10)
+        shear = dataclasses.replace(shear, pressures_mpa=(0.03, 0.06), steps=6)
+    conf = _build(ConfigurationSpec, {"name": "7 particles", "fill": fill, "bulk": bulk,
+                                      "shear": shear}, "--fill")
+    return StudySpec(title="7 particles per cell: bulk and shear (the main job)",
+                     configurations=(conf,), source="default study", bulk=bulk, shear=shear)

@@ -1,0 +1,140 @@
+"""Bad study files fail at once, before any ramp, naming the file, the key and the fix."""
+
+import time
+from pathlib import Path
+
+import pytest
+
+from multiscale.cli import main
+from multiscale.errors import ConfigError
+from multiscale.studies.spec import (
+    BulkSpec,
+    ShearSpec,
+    StudySpec,
+    default_study,
+    read_study,
+)
+
+STUDIES = Path(__file__).parents[2] / "studies"
+
+GOOD = """title = "t"
+[[configuration]]
+name = "a"
+fill = "disk:45"
+[bulk]
+steps = 4
+[shear]
+pressures_mpa = [0.01]
+"""
+
+#: (case, TOML text, words the message must hold besides the file name)
+BAD = [
+    ("wrong type", GOOD.replace("steps = 4", 'steps = "ten"'), ["[bulk]", "steps", "'ten'",
+                                                                "integer"]),
+    ("missing key", GOOD.replace('fill = "disk:45"\n', ""), ["'fill'", "add fill ="]),
+    ("missing configuration", 'title = "t"\n', ["[[configuration]]", "add"]),
+    ("unknown key", GOOD.replace("steps = 4", "steps = 4\nstepz = 4"), ["'stepz'",
+                                                                        "valid keys"]),
+    ("unknown top-level table", GOOD + "[bulkk]\nsteps = 3\n", ["'bulkk'", "valid keys"]),
+    ("pressure list as a number", GOOD.replace("pressures_mpa = [0.01]", "pressures_mpa = 0.02"),
+     ["pressures_mpa", "pressures_mpa = [0.02]"]),
+    ("negative step count", GOOD.replace("pressures_mpa = [0.01]",
+                                         "pressures_mpa = [0.01]\nsteps = -2"),
+     ["[shear]", "steps = -2", ">= 1"]),
+    ("reversed window", GOOD + "force_window_n = [10.0, 2.0]\n",
+     ["force_window_n", "reversed", "[2, 10]"]),
+    ("empty window", GOOD + "force_window_n = [50.0, 60.0]\n",
+     ["force_window_n", "0 of the loading forces", "widen the window"]),
+    ("duplicate names", GOOD.replace("[bulk]", '[[configuration]]\nname = "a"\nfill = "disk:44"'
+                                     "\n[bulk]"), ["'a'", "twice"]),
+    ("colliding names", GOOD.replace('name = "a"', 'name = "A b"').replace(
+        "[bulk]", '[[configuration]]\nname = "a-b"\nfill = "disk:44"\n[bulk]'),
+     ["'A b'", "'a-b'", "a_b/", "rename"]),
+    ("unknown figure", GOOD + '[output]\nfigures = ["bulk", "shaer"]\n',
+     ["figures", "'shaer'", "'g_over_b'"]),
+    ("not a boolean", GOOD.replace("steps = 4", 'steps = 4\nunload = "yes"'),
+     ["unload", "true or false"]),
+    ("shear above the bulk ramp", GOOD.replace("[0.01]", "[0.01, 0.5]"),
+     ["pressures_mpa", "0.5", "max_pressure_mpa"]),
+    ("configuration override", GOOD.replace('fill = "disk:45"',
+                                            'fill = "disk:45"\nshear = { steps = 0 }'),
+     ["[[configuration]] 1 ('a') shear", "steps = 0"]),
+    ("bad fill", GOOD.replace("disk:45", "random:many"), ["fill", "random:25"]),
+    ("bad ring", GOOD + "[ring]\nouter_radius = -1\n", ["[ring]", "outer_radius"]),
+    ("negative seed", "seed = -1\n" + GOOD, ["seed = -1", ">= 0"]),
+]
+
+
+@pytest.mark.parametrize(("case", "text", "words"), BAD, ids=[c[0] for c in BAD])
+def test_a_bad_study_file_is_refused_at_once(tmp_path, case, text, words):
+    path = tmp_path / "bad_study.toml"
+    path.write_text(text)
+    t = time.perf_counter()
+    with pytest.raises(ConfigError) as info:
+        read_study(path)
+    assert time.perf_counter() - t < 1.0
+    message = str(info.value)
+    assert message.startswith(str(path)), message
+    for word in words:
+        assert word in message, (word, message)
+
+
+@pytest.mark.parametrize(("case", "text", "words"), BAD[:12], ids=[c[0] for c in BAD[:12]])
+def test_the_command_stops_before_any_ramp(tmp_path, monkeypatch, capsys, case, text, words):
+    import multiscale.studies.runner as runner
+
+    def no_ramp(*args, **kwargs):
+        raise AssertionError("a ramp ran before the study file was checked")
+
+    monkeypatch.setattr(runner, "quasi_static", no_ramp)
+    path = tmp_path / "bad_study.toml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    t = time.perf_counter()
+    assert main(["study", str(path), "--out", str(out)]) == 2
+    assert time.perf_counter() - t < 1.0
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("multiscale: error: ") and str(path) in err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("path", sorted(STUDIES.glob("*.toml")), ids=lambda p: p.name)
+def test_the_study_files_are_valid(path):
+    t = time.perf_counter()
+    study = read_study(path)
+    assert time.perf_counter() - t < 1.0
+    assert study.configurations and study.source == str(path)
+    assert len({c.directory for c in study.configurations}) == len(study.configurations)
+
+
+def test_a_configuration_overrides_the_study_settings(tmp_path):
+    study = StudySpec.from_mapping({"configuration": [
+        {"name": "a", "fill": "disk:45", "shear": {"unload": False, "pressures_mpa": [0.02]}},
+        {"name": "b", "fill": "disk:45"}], "shear": {"steps": 4}})
+    a, b = study.configurations
+    assert a.shear == ShearSpec(pressures_mpa=(0.02,), steps=4, unload=False)
+    assert b.shear == ShearSpec(steps=4) and b.bulk == BulkSpec() == study.bulk
+    assert study.title == "study"
+
+
+def test_the_defaults_are_those_of_the_spec():
+    main_job = default_study()
+    conf = main_job.configurations[0]
+    assert conf.bulk == BulkSpec() and conf.shear.pressures_mpa == (0.01, 0.02, 0.03, 0.045,
+                                                                     0.06)
+    assert conf.shear.force_window_n == (2.0, 10.0) and main_job.force_tolerance_n == 1e-6
+    quick = default_study(quick=True).configurations[0]
+    assert quick.bulk.steps == 10 and quick.shear.steps == 6
+
+
+def test_the_number_of_load_steps():
+    study = StudySpec.from_mapping({"configuration": [{"name": "a", "fill": "disk:45"}],
+                                    "bulk": {"steps": 4, "unload": False},
+                                    "shear": {"pressures_mpa": [0.01, 0.02], "steps": 3}})
+    # bulk 0..4 (5 states); per pressure one pressurisation and 0..3..0 (7 states)
+    assert study.n_ramps() == 3 and study.n_load_steps() == 5 + 2 * (1 + 7)
+    bulk = study.configurations[0].bulk
+    loads = bulk.loads(study.ring)
+    assert len(loads) == bulk.n_states
+    assert loads[-1].cord_tension_n == pytest.approx(
+        0.07 * study.ring.outer_radius * study.ring.height, rel=1e-15)
