@@ -63,16 +63,19 @@ def text(key: str, value: object, example: str, choices: tuple[str, ...] = ()) -
     return value
 
 
-def number_list(key: str, value: object, example: list, unit: str = "") -> tuple[float, ...]:
-    """``value`` as a tuple of finite floats if it is a non-empty list of numbers.
+def number_list(key: str, value: object, example: list, unit: str = "",
+                length: int | None = None) -> tuple[float, ...]:
+    """``value`` as a tuple of finite floats if it is a non-empty list of numbers
+    (of ``length`` numbers when given).
 
     A bare number is refused (``pressures_mpa = 0.02`` would be a list of one by
     accident): the fix shows it in brackets.
     """
     unit_text = f" ({unit})" if unit else ""
     if isinstance(value, numbers.Real) and not isinstance(value, bool):
-        raise ParameterError(f"{_show(key, value)}: give a list{unit_text}, even of one value: "
-                             f"{key} = [{value!r}]")
+        fix = (f"even of one value: {key} = [{value!r}]" if length is None else
+               f"of {length} numbers, e.g. {key} = {example!r}")
+        raise ParameterError(f"{_show(key, value)}: give a list{unit_text}, {fix}")
     if not isinstance(value, (list, tuple)) or not value:
         raise ParameterError(f"{_show(key, value)}: give a non-empty list of numbers{unit_text},"
                              f" e.g. {key} = {example!r}")
@@ -80,6 +83,9 @@ def number_list(key: str, value: object, example: list, unit: str = "") -> tuple
         if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
             raise ParameterError(f"{_show(key, value)}: every entry must be a finite number"
                                  f"{unit_text}, got {v!r}; e.g. {key} = {example!r}")
+    if length is not None and len(value) != length:
+        raise ParameterError(f"{_show(key, value)}: give {length} numbers{unit_text}, "
+                             f"e.g. {key} = {example!r}")
     return tuple(float(v) for v in value)
 
 

@@ -69,9 +69,13 @@ def write_configuration(run: ConfigurationRun, analysis: ConfigurationAnalysis) 
                                  threshold_n=NETWORK_THRESHOLD_N))
     files.append(write_state_vtu(d / "start.vtu", model, run.bulk.states[0],
                                  threshold_n=NETWORK_THRESHOLD_N))
-    # PVD CALL POINT (issue 10 item 9): when multiscale.io.vtu has its PVD time-series
-    # writer, write one series per ramp here (every step of run.bulk and of each of
-    # run.shears, e.g. d / "bulk.pvd" and d / f"shear_{p:g}.pvd") and append the paths.
+    # PVD CALL POINT (issue 10 item 9). The ring branch (h/ring) adds
+    # multiscale.io.vtu.write_ramp_pvd(path, model, ramp, threshold_n); once merged, write
+    # one time series per ramp here and list it in summary_text's "Files" line:
+    #     files.append(write_ramp_pvd(d / "bulk.pvd", model, run.bulk, NETWORK_THRESHOLD_N))
+    #     for sc, ramp in zip(analysis.shears, run.shears, strict=True):
+    #         files.append(write_ramp_pvd(d / f"shear_{sc.pressure_mpa:g}.pvd", model, ramp,
+    #                                     NETWORK_THRESHOLD_N))
     c = analysis.compression
     if c is not None:
         files.append(write_csv(d / "compression.csv", {

@@ -155,7 +155,8 @@ def run_configuration(spec: StudySpec, conf: ConfigurationSpec, model: RingModel
                       progress: bool = False, on_ramp=None) -> ConfigurationRun:
     """Run (or read back) the bulk ramp and the shear ramps of ``conf``.
 
-    ``on_ramp(reused: bool)`` is called after every ramp (for a progress bar).
+    ``on_ramp(n_steps: int)`` is called after every ramp with its number of load steps
+    (those of :meth:`StudySpec.n_load_steps`), for a progress bar.
     """
     seed = spec.seed_of(conf)
     directory = Path(out) / conf.directory
@@ -166,11 +167,11 @@ def run_configuration(spec: StudySpec, conf: ConfigurationSpec, model: RingModel
     shear_settings = dataclasses.asdict(conf.shear)
     reused = 0
 
-    def done(was_reused: bool) -> None:
+    def done(was_reused: bool, n_steps: int) -> None:
         nonlocal reused
         reused += was_reused
         if on_ramp is not None:
-            on_ramp(was_reused)
+            on_ramp(n_steps)
 
     bulk_key = _key(base, bulk_settings)
     bulk = _cached_ramp(directory / "bulk.json", bulk_key)
@@ -182,7 +183,7 @@ def run_configuration(spec: StudySpec, conf: ConfigurationSpec, model: RingModel
                             force_tolerance_n=tol, progress=progress, label=conf.name,
                             stability=conf.bulk.stability)
         _save_ramp(directory / "bulk.json", bulk, bulk_key)
-    done(bulk_reused)
+    done(bulk_reused, conf.bulk.n_states)
     shears, entropies = [], []
     for k, p in enumerate(conf.shear.pressures_mpa):
         entropy = [seed, 2, k]
@@ -190,6 +191,7 @@ def run_configuration(spec: StudySpec, conf: ConfigurationSpec, model: RingModel
         key = _key(base, bulk_settings, shear_settings, p, entropy)
         path = directory / f"shear_{p:g}.json"
         ramp = _cached_ramp(path, key)
+        ramp_reused = ramp is not None
         if ramp is None:
             log.info("%s: shear ramp at %g MPa, %d steps", conf.name, p, conf.shear.n_states)
             start = _pressurised_state(model, bulk, p, tol, conf.name, spec.imperfection_mm,
@@ -199,9 +201,7 @@ def run_configuration(spec: StudySpec, conf: ConfigurationSpec, model: RingModel
                                 force_tolerance_n=tol, progress=progress,
                                 label=f"{conf.name} P={p:g}", stability=conf.shear.stability)
             _save_ramp(path, ramp, key)
-            done(False)
-        else:
-            done(True)
+        done(ramp_reused, conf.shear.n_states + 1)
         shears.append(ramp)
     return ConfigurationRun(conf, model, seed, bulk, tuple(shears), directory, reused,
                             {"bulk": [seed, 1], "shear": entropies}, spec.imperfection_mm)
@@ -210,7 +210,8 @@ def run_configuration(spec: StudySpec, conf: ConfigurationSpec, model: RingModel
 def run(spec: StudySpec, out, progress: bool = False) -> Iterator[ConfigurationRun]:
     """Run every configuration of ``spec`` under ``out``, yielding each when it is done.
 
-    With ``progress`` a tqdm bar counts the ramps (and each ramp shows its steps).
+    With ``progress`` a tqdm bar counts the load steps of the whole study (with its ETA),
+    and one bar below it those of the running ramp.
     """
     out = Path(out)
     models = build_models(spec)
@@ -219,14 +220,14 @@ def run(spec: StudySpec, out, progress: bool = False) -> Iterator[ConfigurationR
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=spec.n_ramps(), desc=spec.title[:40], unit="ramp")
+        bar = tqdm(total=spec.n_load_steps(), desc=spec.title[:40], unit="step")
     try:
         for conf, model in zip(spec.configurations, models, strict=True):
             log.info("study %s: configuration %s", spec.title, conf.name)
             if bar is not None:
                 bar.set_postfix_str(conf.name)
             yield run_configuration(spec, conf, model, out, progress,
-                                    on_ramp=None if bar is None else lambda _: bar.update())
+                                    on_ramp=None if bar is None else bar.update)
     finally:
         if bar is not None:
             bar.close()

@@ -160,10 +160,8 @@ class ShearSpec:
         _set(self, "steps", integer("steps", self.steps, 1, 12))
         _set(self, "unload", flag("unload", self.unload))
         _set(self, "stability", flag("stability", self.stability))
-        window = number_list("force_window_n", self.force_window_n, [2.0, 10.0], "N")
-        if len(window) != 2:
-            raise ParameterError(f"force_window_n = {list(window)!r}: give two forces "
-                                 "[f_min, f_max] in N, e.g. force_window_n = [2.0, 10.0]")
+        window = number_list("force_window_n", self.force_window_n, [2.0, 10.0], "N",
+                             length=2)
         f_min, f_max = window
         if f_min < 0.0:
             raise ParameterError(f"force_window_n = {list(window)!r}: forces must be >= 0 N, "
