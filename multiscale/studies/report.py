@@ -92,8 +92,8 @@ def write_configuration(run: ConfigurationRun, analysis: ConfigurationAnalysis) 
     return files
 
 
-def _g(value: float) -> str:
-    return f"{value:.3g}" if np.isfinite(value) else "n/a"
+def _g(value: float, fmt: str = ".3g") -> str:
+    return f"{value:{fmt}}" if np.isfinite(value) else "n/a"
 
 
 def summary_text(title: str, seconds: float, reused: int, n_ramps: int,
@@ -113,7 +113,7 @@ def summary_text(title: str, seconds: float, reused: int, n_ramps: int,
         for r in c.rows:
             lines.append(f"| {c.name} | {r.pressure_mpa:g} | {r.pressure_over_E:.3g} | "
                          f"{_g(r.B_over_E)} | {_g(r.G_over_E)} | {_g(r.G_over_B)} | "
-                         f"{r.G_fit_r2:.2f} |")
+                         f"{_g(r.G_fit_r2, '.2f')} |")
     lines += ["", "## Trends against P", "",
               "A quantity falls (rises) when it falls (rises) from every pressure to the next; "
               "otherwise it is mixed, and the least-squares slope (per unit of P/E) says where "

@@ -138,3 +138,21 @@ def test_the_number_of_load_steps():
     assert len(loads) == bulk.n_states
     assert loads[-1].cord_tension_n == pytest.approx(
         0.07 * study.ring.outer_radius * study.ring.height, rel=1e-15)
+
+
+def test_a_fill_that_cannot_be_built_stops_the_command_before_any_ramp(tmp_path, monkeypatch,
+                                                                        capsys):
+    import multiscale.studies.runner as runner
+
+    def no_ramp(*args, **kwargs):
+        raise AssertionError("a ramp ran before every fill was built")
+
+    monkeypatch.setattr(runner, "quasi_static", no_ramp)
+    path = tmp_path / "study.toml"
+    path.write_text(GOOD.replace("[bulk]", '[[configuration]]\nname = "b"\n'
+                                 f'fill = "{tmp_path}/none/packings.json:0"\n[bulk]'))
+    out = tmp_path / "out"
+    assert main(["study", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "configuration 'b'" in err and "packings.json" in err and str(path) in err
+    assert not out.exists()
