@@ -35,13 +35,21 @@ def _colours(n: int) -> list:
     return [cmap(i % 10) for i in range(n)]
 
 
-def _branches(ax, x, y, loading, colour, marker="o", size=3.5) -> None:
+def _halo(k: int, n: int) -> float:
+    """A line-width factor that falls with the configuration's index: curves that
+    coincide (the 44 and 44.5 mm disks never touch the walls) show as a halo around
+    the one drawn after them instead of hiding it."""
+    return 1.0 + 1.5 * (n - 1 - k) / max(n - 1, 1)
+
+
+def _branches(ax, x, y, loading, colour, size=3.5, width=1.0) -> None:
     """Loading solid with filled markers, unloading (from the top) dashed with open ones."""
     top = int(np.flatnonzero(loading)[-1]) if np.any(loading) else len(x) - 1
-    ax.plot(x[: top + 1], y[: top + 1], "-", marker=marker, ms=size, color=colour, lw=1.2)
+    ax.plot(x[: top + 1], y[: top + 1], "-", marker="o", ms=size * width, color=colour,
+            lw=1.2 * width)
     if top + 1 < len(x):
-        ax.plot(x[top:], y[top:], "--", marker=marker, ms=size, color=colour, lw=1.0,
-                mfc="white")
+        ax.plot(x[top:], y[top:], "--", marker="o", ms=size * width, color=colour,
+                lw=1.0 * width, mfc="white")
 
 
 def _branch_handles() -> list:
@@ -67,14 +75,16 @@ def bulk_figure(analyses: Sequence[ConfigurationAnalysis], path: str | Path) -> 
     colours = _colours(len(analyses))
     e = analyses[0].youngs_modulus_mpa
     cord = all(a.bulk.is_cord for a in analyses)
-    for a, colour in zip(analyses, colours, strict=True):
+    for k, (a, colour) in enumerate(zip(analyses, colours, strict=True)):
         bc = a.bulk
         load = bc.tension_n if cord else bc.pressure_mpa
-        _branches(ramp_ax, bc.area_strain, load, bc.loading, colour, size=2.5)
+        width = _halo(k, len(analyses))
+        _branches(ramp_ax, bc.area_strain, load, bc.loading, colour, size=2.5, width=width)
         snap = bc.rearranged & bc.loading
         ramp_ax.plot(bc.area_strain[snap], load[snap], "x", color="k", ms=5, mew=0.9)
         up = bc.loading & np.isfinite(bc.bulk_modulus_mpa)
-        b_ax.plot(bc.pressure_mpa[up] / e, bc.bulk_modulus_mpa[up] / e, ".-", color=colour)
+        b_ax.plot(bc.pressure_mpa[up] / e, bc.bulk_modulus_mpa[up] / e, "o-", color=colour,
+                  ms=2.5 * width, lw=1.2 * width)
     ramp_ax.set_title("bulk ramp")
     label_with_power(ramp_ax, "x", "area strain of the cavity")
     label_with_power(ramp_ax, "y", "cord tension T (N)" if cord else "pressure P (MPa)")
@@ -114,9 +124,9 @@ def _compression_bars(ax, analyses, colours, e) -> None:
 
 def _pressure_colours(analyses) -> dict:
     pressures = sorted({sc.pressure_mpa for a in analyses for sc in a.shears})
-    cmap = colormaps["viridis"]
+    cmap = colormaps["plasma"]
     n = max(len(pressures) - 1, 1)
-    return {p: cmap(0.85 * i / n) for i, p in enumerate(pressures)}
+    return {p: cmap(0.8 * i / n) for i, p in enumerate(pressures)}
 
 
 def shear_figure(analyses: Sequence[ConfigurationAnalysis], path: str | Path) -> Path:
@@ -195,7 +205,7 @@ def g_over_b_figure(analyses: Sequence[ConfigurationAnalysis], path: str | Path)
         _fit_markers(ax, [r.pressure_over_E for r in a.rows], [r.G_over_B for r in a.rows],
                      [r.G_fit_r2 for r in a.rows], colour, a.name)
     ax.axhline(0.0, color="0.4", lw=0.8, zorder=0)
-    ax.set_title("G / B")
+    ax.set_title("G / B against P")
     label_with_power(ax, "x", "P / E")
     label_with_power(ax, "y", "G / B")
     mpa_axis(ax, "x", e, "P (MPa)")
