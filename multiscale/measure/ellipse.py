@@ -182,6 +182,8 @@ def _canonical(a: float, b: float, angle: float) -> tuple[float, float, float]:
     if b > a:
         a, b, angle = b, a, angle + math.pi / 2.0
     angle = (angle + math.pi / 2.0) % math.pi - math.pi / 2.0
+    if angle >= math.pi / 2.0:  # the modulo can round up to pi/2 itself
+        angle -= math.pi
     return a, b, angle
 
 
