@@ -1,0 +1,116 @@
+r"""Wall-wall contact of the ring's beams: node to segment, walls of thickness t.
+
+A wall is the set of points within ``t/2`` of its centre-line; two walls touch when
+a node of one comes closer than ``t`` to a segment of the other. Each such pair
+(node i, segment a-b), with d the distance from node i to its closest point
+:math:`c = x_a + s (x_b - x_a)` on the segment, carries the penalty
+
+.. math::
+
+    U = \tfrac12 k_{ww} (t - d)^2 \quad (d < t),
+
+a linear spring on the overlap of the two faces, with the force
+:math:`k_{ww} (t - d)` on the node along :math:`(x_i - c)/d` and its reaction shared
+by the segment's nodes by the lever rule (``1 - s`` and ``s``): Newton's third law
+holds pair by pair, and the forces are minus the gradient of U (s is the minimiser
+of the distance, so its variation does not enter to first order). This is the
+classical node-to-segment penalty of contact mechanics (Wriggers, *Computational
+Contact Mechanics*, 2006, ch. 4) applied to beam centre-lines.
+
+Pairs are excluded where the node is an end of the segment or joined to one by a
+segment (the hinge and the beam's own neighbours): those walls meet by design.
+Candidates are listed within a cutoff ``t + skin`` and the list is rebuilt when a
+node has moved by more than ``skin / 2`` since (a Verlet list); the brute-force
+build costs O(nodes x segments), milliseconds for the ring.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from multiscale.dem.potentials import disk_wall
+
+__all__ = ["closest_node_segment", "wall_contact_energy", "wall_pairs"]
+
+
+@njit(cache=True, inline="always")
+def _excluded(i, a, b, offsets, neighbours):
+    if i == a or i == b:
+        return True
+    for t in range(offsets[i], offsets[i + 1]):
+        n = neighbours[t]
+        if n == a or n == b:
+            return True
+    return False
+
+
+@njit(cache=True)
+def wall_pairs(x, bonds, offsets, neighbours, cutoff):
+    """Candidate ``(node, segment)`` pairs whose distance is below ``cutoff``, (P, 2) int."""
+    n_nodes = offsets.shape[0] - 1
+    out = np.empty((64, 2), dtype=np.int64)
+    m = 0
+    for i in range(n_nodes):
+        for s in range(bonds.shape[0]):
+            a, b = bonds[s, 0], bonds[s, 1]
+            if _excluded(i, a, b, offsets, neighbours):
+                continue
+            # cheap bounding-box rejection before the distance
+            lo_x = min(x[a, 0], x[b, 0]) - cutoff
+            hi_x = max(x[a, 0], x[b, 0]) + cutoff
+            if x[i, 0] < lo_x or x[i, 0] > hi_x:
+                continue
+            lo_y = min(x[a, 1], x[b, 1]) - cutoff
+            hi_y = max(x[a, 1], x[b, 1]) + cutoff
+            if x[i, 1] < lo_y or x[i, 1] > hi_y:
+                continue
+            dist = disk_wall(x, i, x, bonds, s, 0.0)[5]
+            if dist < cutoff:
+                if m == out.shape[0]:
+                    grown = np.empty((2 * m, 2), dtype=np.int64)
+                    grown[:m] = out
+                    out = grown
+                out[m, 0] = i
+                out[m, 1] = s
+                m += 1
+    return out[:m].copy()
+
+
+@njit(cache=True)
+def closest_node_segment(x, bonds, offsets, neighbours):
+    """``(node, segment, distance)`` of the closest non-excluded pair (-1, -1, inf if none)."""
+    best, bi, bs = np.inf, -1, -1
+    n_nodes = offsets.shape[0] - 1
+    for i in range(n_nodes):
+        for s in range(bonds.shape[0]):
+            a, b = bonds[s, 0], bonds[s, 1]
+            if _excluded(i, a, b, offsets, neighbours):
+                continue
+            dist = disk_wall(x, i, x, bonds, s, 0.0)[5]
+            if dist < best:
+                best, bi, bs = dist, i, s
+    return bi, bs, best
+
+
+@njit(cache=True)
+def wall_contact_energy(x, pairs, bonds, thickness, k_ww, f):
+    """Energy of the wall-wall contacts of ``pairs``; their forces added to ``f``."""
+    energy = 0.0
+    for c in range(pairs.shape[0]):
+        i, s = pairs[c, 0], pairs[c, 1]
+        a, b, t, dx, dy, dist, _ = disk_wall(x, i, x, bonds, s, 0.0)
+        overlap = thickness - dist
+        if overlap <= 0.0:
+            continue
+        energy += 0.5 * k_ww * overlap * overlap
+        if dist > 0.0:
+            g = k_ww * overlap / dist
+            fx, fy = g * dx, g * dy
+            f[i, 0] += fx
+            f[i, 1] += fy
+            f[a, 0] -= (1.0 - t) * fx
+            f[a, 1] -= (1.0 - t) * fy
+            f[b, 0] -= t * fx
+            f[b, 1] -= t * fy
+    return energy

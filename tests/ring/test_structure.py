@@ -1,0 +1,77 @@
+"""The ring's walls as segmented beams: counts, loops, the as-built rest state."""
+
+import math
+
+import numpy as np
+import pytest
+
+from multiscale.errors import GeometryError, ParameterError
+from multiscale.geometry import Ring
+from multiscale.geometry.polygon import polygon_area
+from multiscale.ring.structure import Imperfection, WallStructure
+
+
+@pytest.fixture(scope="module")
+def ring():
+    return Ring()
+
+
+def test_one_segment_per_wall_is_the_ring_itself(ring):
+    s = WallStructure.build(ring)
+    assert s.n_nodes == ring.n_nodes and s.n_segments == ring.n_bonds
+    np.testing.assert_array_equal(s.bonds, ring.bonds)
+    np.testing.assert_allclose(s.rest_lengths_mm, ring.bond_lengths, rtol=1e-15)
+    assert s.n_hinges == len(ring.joints) == len(s.joints)
+
+
+def test_segments_split_every_wall_into_equal_parts_no_longer_than_asked(ring):
+    s = WallStructure.build(ring, segment_length_mm=5.0)
+    assert s.rest_lengths_mm.max() <= 5.0 + 1e-12
+    for w, chain in enumerate(s.wall_nodes):
+        n = len(chain) - 1
+        assert n == math.ceil(ring.bond_lengths[w] / 5.0)
+        lengths = s.rest_lengths_mm[s.segments_of_wall(w)]
+        np.testing.assert_allclose(lengths, ring.bond_lengths[w] / n, rtol=1e-12)
+    # every interior node joins two segments; straight walls: bending rest angle pi
+    assert len(s.joints) == s.n_hinges + (s.n_nodes - ring.n_nodes)
+    np.testing.assert_allclose(np.abs(s.rest_angles[s.n_hinges:]), np.pi, atol=1e-9)
+
+
+def test_hinge_angles_are_the_cell_corners(ring):
+    coarse, fine = WallStructure.build(ring), WallStructure.build(ring, 4.0)
+    np.testing.assert_allclose(fine.rest_angles[: fine.n_hinges],
+                               coarse.rest_angles[: coarse.n_hinges], atol=1e-12)
+
+
+def test_loops_enclose_the_ring_areas(ring):
+    s = WallStructure.build(ring, 5.0)
+    x = s.rest_nodes_mm
+    assert polygon_area(x[s.cavity_loop]) == pytest.approx(ring.cavity_area, rel=1e-12)
+    assert polygon_area(x[s.outer_loop]) == pytest.approx(ring.outer_area, rel=1e-12)
+    total = sum(polygon_area(x[loop]) for loop in s.cell_loops)
+    assert total == pytest.approx(ring.outer_area - ring.cavity_area, rel=1e-12)
+    for k, segs in enumerate(s.cell_segments):
+        assert set(s.segment_wall[segs]) == set(ring.cell_bonds[k])
+
+
+def test_imperfection_moves_the_rest_state_reproducibly(ring):
+    a = WallStructure.build(ring, 5.0, Imperfection(0.3, seed=7))
+    b = WallStructure.build(ring, 5.0, Imperfection(0.3, seed=7))
+    c = WallStructure.build(ring, 5.0, Imperfection(0.3, seed=8))
+    np.testing.assert_array_equal(a.rest_nodes_mm, b.rest_nodes_mm)
+    assert not np.allclose(a.rest_nodes_mm, c.rest_nodes_mm)
+    moved = a.rest_nodes_mm[: ring.n_nodes] - ring.nodes
+    rms = np.sqrt(np.mean(np.sum(moved**2, axis=1)))
+    assert 0.2 < rms < 0.4  # RMS displacement = amplitude, 64 samples
+    # rest lengths and angles follow the moved nodes: walls straight between them
+    assert not np.allclose(a.rest_lengths_mm, WallStructure.build(ring, 5.0).rest_lengths_mm)
+    np.testing.assert_allclose(np.abs(a.rest_angles[a.n_hinges:]), np.pi, atol=1e-9)
+
+
+def test_walls_that_touch_at_rest_and_bad_values_are_refused(ring):
+    with pytest.raises(GeometryError, match="imperfection amplitude"):
+        WallStructure.build(ring, 5.0, Imperfection(20.0, seed=1))
+    with pytest.raises(ParameterError, match="segment_length_mm"):
+        WallStructure.build(ring, -1.0)
+    with pytest.raises(ParameterError, match="amplitude_mm"):
+        Imperfection(-0.1)
