@@ -2,18 +2,27 @@
 
 Reduced units: ``eps_pp = eps_pb = 1``, lengths in the cell's units (mm); the
 pressure is reported in ``eps / sigma^2`` with ``sigma`` the mean disk diameter.
-Radii are ``scale * ratios``.
+Radii are ``scale * ratios``. The parameters travel in one typed record,
+:class:`JammingKernelParams` (built by
+:meth:`multiscale.dem.jamming.JammingParams.kernel_params`); the disks and walls
+in a :class:`multiscale.dem.contacts.DiskSystem` whose radii array the protocol
+rescales in place; every minimisation is the shared FIRE loop
+(:func:`multiscale.dem.relax.relax_kernel`).
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
-from multiscale.dem.contacts import accumulate
-from multiscale.dem.fire import fire_update, max_force
+from multiscale.dem.contacts import DiskSystem, overlap_mask
+from multiscale.dem.fire import CONVERGED, FireKernelParams, fire_start, max_force
 from multiscale.dem.newton import newton_polish
-from multiscale.dem.potentials import disk_wall, repulsive_force
+from multiscale.dem.potentials import disk_wall
+from multiscale.dem.relax import relax_kernel
+from multiscale.dem.stress import virial_pressure
 
 # status codes of a trial
 JAMMED = 0
@@ -28,31 +37,23 @@ FAILED, UNTOUCHED, MOVED = 0, 1, 2
 # largest displacement of a disk in one exact separation, in units of its radius
 MAX_SEPARATION = 0.1
 
-# indices into the float parameter array
-P_TARGET, P_TOL, GROWTH, MIN_STEP, FTOL, FIRE_DT, DT_MAX_F, DT_MIN_F, N_DELAY, F_INC, F_DEC, \
-    ALPHA_START, F_ALPHA, MAX_UPHILL, INIT_DELAY, ALPHA, NEWTON_FTOL, USE_NEWTON = range(18)
-# indices into the int parameter array
-MAX_RELAX, MAX_GROWTH_STEPS, MAX_TOTAL = range(3)
 
+class JammingKernelParams(NamedTuple):
+    """The protocol's parameters as the compiled kernels read them (see
+    :class:`multiscale.dem.jamming.JammingParams` for their meaning)."""
 
-@njit(cache=True)
-def virial_pressure(pos, radii, nodes, segments, half_thickness, pp, pw, alpha, area):
-    """P = (Sigma_xx + Sigma_yy) / 2 of the virial, eps_pp = eps_pb = 1 (eps / length^2)."""
-    total = 0.0
-    for c in range(pp.shape[0]):
-        j, k = pp[c, 0], pp[c, 1]
-        dx = pos[j, 0] - pos[k, 0]
-        dy = pos[j, 1] - pos[k, 1]
-        sigma = radii[j] + radii[k]
-        r = np.sqrt(dx * dx + dy * dy)
-        if r < sigma:
-            total += repulsive_force(1.0 - r / sigma, 1.0, sigma, alpha) * r
-    for c in range(pw.shape[0]):
-        j = pw[c, 0]
-        gap = disk_wall(pos, j, nodes, segments, pw[c, 1], half_thickness)[6]
-        if gap < radii[j]:
-            total += repulsive_force(1.0 - gap / radii[j], 1.0, radii[j], alpha) * gap
-    return 0.5 * total / area
+    target_pressure: float
+    pressure_tolerance: float
+    growth_step: float
+    min_step: float
+    force_tolerance: float
+    newton_start_tolerance: float
+    use_newton: bool
+    alpha: float
+    max_relax_steps: int
+    max_growth_steps: int
+    max_fire_steps: int
+    fire: FireKernelParams
 
 
 @njit(cache=True)
@@ -71,34 +72,21 @@ def contact_scale(pos, ratios, nodes, segments, half_thickness, pp, pw):
 
 
 @njit(cache=True)
-def fire_relax(pos, radii, nodes, segments, half_thickness, pp, pw, fp, max_steps, forces):
-    """FIRE 2.0 relaxation in place (eps = 1); returns (converged, n_steps)."""
-    alpha = fp[ALPHA]
-    r_min = radii.min()
-    k = max(1.0 / (2.0 * r_min) ** 2, 1.0 / r_min**2) * (alpha - 1.0)
-    dt = fp[FIRE_DT] / np.sqrt(k)
-    kp = np.array([fp[DT_MAX_F] * dt, fp[DT_MIN_F] * dt, fp[N_DELAY], fp[F_INC], fp[F_DEC],
-                   fp[ALPHA_START], fp[F_ALPHA], fp[MAX_UPHILL], fp[INIT_DELAY]])
-    # the force tolerance is in eps / sigma: scale it by the mean diameter
-    ftol = fp[FTOL] / (2.0 * radii.mean())
-    v = np.zeros_like(pos)
-    f_node = np.zeros_like(nodes)
-    scalars = np.array([dt, fp[ALPHA_START]])
-    counters = np.zeros(3, dtype=np.int64)
-    forces[:] = 0.0
-    accumulate(pos, radii, nodes, segments, half_thickness, pp, pw, 1.0, 1.0, alpha, forces,
-               f_node)
-    while True:
-        if max_force(forces) < ftol:
-            return True, counters[2]
-        if counters[2] >= max_steps:
-            return False, counters[2]
-        if not fire_update(pos, v, forces, scalars, counters, kp):
-            return False, counters[2]
-        forces[:] = 0.0
-        accumulate(pos, radii, nodes, segments, half_thickness, pp, pw, 1.0, 1.0, alpha,
-                   forces, f_node)
+def fire_relax(pos, system, params, force_tolerance, max_steps, forces):
+    """FIRE 2.0 relaxation in place (eps = 1) to ``force_tolerance`` (eps / sigma).
 
+    Returns ``(converged, n_steps)``. The initial step is ``params.fire.dt`` in
+    units of the stiffest contact's ``1 / omega`` at the current radii.
+    """
+    radii = system.radii
+    r_min = radii.min()
+    k = max(1.0 / (2.0 * r_min) ** 2, 1.0 / r_min**2) * (system.alpha - 1.0)
+    dt = params.fire.dt / np.sqrt(k)
+    # the force tolerance is in eps / sigma: scale it by the mean diameter
+    ftol = force_tolerance / (2.0 * radii.mean())
+    run = relax_kernel(system, pos, np.zeros_like(pos), forces, fire_start(params.fire, dt),
+                       params.fire, ftol, max_steps)
+    return run.status == CONVERGED, run.n_steps
 
 
 @njit(cache=True)
@@ -275,9 +263,8 @@ def _separate(pos, radii, nodes, segments, half_thickness, pp, pw, max_iter, nor
 
 
 @njit(cache=True)
-def relax(pos, radii, nodes, segments, half_thickness, pp, pw, fp, max_steps, forces, work,
-          ws):
-    """Minimise the energy at fixed radii, in place.
+def relax(pos, system, params, forces, work, ws):
+    """Minimise the energy of ``system`` (a DiskSystem, eps = 1) at fixed radii, in place.
 
     The fast path first tries the exact separation of an unjammed packing
     (:func:`separate`), then FIRE to a loose tolerance and Newton's method on the
@@ -289,75 +276,71 @@ def relax(pos, radii, nodes, segments, half_thickness, pp, pw, fp, max_steps, fo
     tolerance, 2 if all overlaps were removed exactly (zero energy and pressure;
     the separated contacts left just touching), 3 if nothing overlapped.
     """
-    if fp[USE_NEWTON] > 0.0:
-        sep = _separate(pos, radii, nodes, segments, half_thickness, pp, pw, 20, ws[0], ws[1],
-                        ws[2], ws[3], ws[4], ws[5], ws[6], ws[7], ws[8], ws[9], ws[10])
+    s = system
+    max_steps = params.max_relax_steps
+    if params.use_newton:
+        sep = _separate(pos, s.radii, s.nodes, s.segments, s.half_thickness, s.pp, s.pw, 20,
+                        ws[0], ws[1], ws[2], ws[3], ws[4], ws[5], ws[6], ws[7], ws[8], ws[9],
+                        ws[10])
         if sep != FAILED:
             work[3] += 1
             forces[:] = 0.0
             return 2 if sep == MOVED else 3
         # FIRE to a loose tolerance, then Newton to the tight one
-        ftol_loose = fp[NEWTON_FTOL] / (2.0 * radii.mean())
-        saved = fp[FTOL]
-        fp[FTOL] = fp[NEWTON_FTOL]
-        ok, n = fire_relax(pos, radii, nodes, segments, half_thickness, pp, pw, fp, max_steps,
-                           forces)
-        fp[FTOL] = saved
+        ftol_loose = params.newton_start_tolerance / (2.0 * s.radii.mean())
+        ok, n = fire_relax(pos, s, params, params.newton_start_tolerance, max_steps, forces)
         work[0] += n
         if not ok:
             return 0
-        ftol = fp[FTOL] / (2.0 * radii.mean())
+        ftol = params.force_tolerance / (2.0 * s.radii.mean())
         if max_force(forces) < ftol:
             return 1
         trial = pos.copy()
-        ok, iters = newton_polish(trial, radii, nodes, segments, half_thickness, pp, pw,
-                                  fp[ALPHA], ftol, ftol_loose, forces)
+        ok, iters = newton_polish(trial, s.radii, s.nodes, s.segments, s.half_thickness, s.pp,
+                                  s.pw, s.alpha, ftol, ftol_loose, forces)
         work[1] += iters
         if ok:
             pos[:] = trial
             work[2] += 1
             return 1
         # Newton could not finish (network changed or an unstable direction): FIRE it
-        ok, n = fire_relax(pos, radii, nodes, segments, half_thickness, pp, pw, fp,
-                           max_steps, forces)
+        ok, n = fire_relax(pos, s, params, params.force_tolerance, max_steps, forces)
         work[0] += n
         return 1 if ok else 0
-    ok, n = fire_relax(pos, radii, nodes, segments, half_thickness, pp, pw, fp, max_steps,
-                       forces)
+    ok, n = fire_relax(pos, s, params, params.force_tolerance, max_steps, forces)
     work[0] += n
     return 1 if ok else 0
 
 
 @njit(cache=True)
-def jam_trial(pos, ratios, nodes, segments, half_thickness, pp, pw, area, fp, ip, scale0,
+def jam_trial(pos, ratios, nodes, segments, half_thickness, pp, pw, area, params, scale0,
               work):
     """Run the growth-and-bisection protocol from ``pos`` at radius scale ``scale0``.
 
-    ``pos`` is overwritten with the final configuration. Returns
-    ``(status, scale, pressure, growth_steps)``; ``work`` (4,) int accumulates
-    the work of :func:`relax`.
+    ``params`` is a :class:`JammingKernelParams`. ``pos`` is overwritten with the
+    final configuration. Returns ``(status, scale, pressure, growth_steps)``;
+    ``work`` (4,) int accumulates the work of :func:`relax`.
     """
     n = pos.shape[0]
-    sum_r2 = 0.0
-    for i in range(n):
-        sum_r2 += ratios[i] ** 2
     sigma_unit = 2.0 * ratios.mean()  # mean diameter per unit scale
-    p_target = fp[P_TARGET]
+    p_target = params.target_pressure
     state = pos.copy()
     state_scale = scale0
-    step = fp[GROWTH]
+    step = params.growth_step
     trial = np.empty_like(pos)
     forces = np.zeros_like(pos)
-    radii = np.empty(n)
+    radii = np.empty(n)  # rescaled in place: the system sees the trial's radii
+    system = DiskSystem(radii, nodes, segments, half_thickness, pp, pw, 1.0, 1.0, params.alpha,
+                        np.zeros_like(nodes))
     state_touches = False  # whether the accepted state has any overlap
     just_separated = False  # whether it came from a separation
     growth = 0
-    fast = fp[USE_NEWTON] > 0.0
+    fast = params.use_newton
     ws = _workspace(n, pp.shape[0] + pw.shape[0])
     n_points = 0
     phi1 = p1 = phi2 = p2 = 0.0
     while True:
-        if growth >= ip[MAX_GROWTH_STEPS] or work[0] >= ip[MAX_TOTAL]:
+        if growth >= params.max_growth_steps or work[0] >= params.max_fire_steps:
             pos[:] = state
             return MAX_GROWTH, state_scale, 0.0, growth
         if not state_touches and not (just_separated and step > 1e-9):
@@ -390,17 +373,15 @@ def jam_trial(pos, ratios, nodes, segments, half_thickness, pp, pw, area, fp, ip
             radii[i] = trial_scale * ratios[i]
         trial[:] = state
         growth += 1
-        code = relax(trial, radii, nodes, segments, half_thickness, pp, pw, fp, ip[MAX_RELAX],
-                     forces, work, ws)
+        code = relax(trial, system, params, forces, work, ws)
         if code == 0:
             pos[:] = trial
             return NO_CONVERGENCE, trial_scale, 0.0, growth
         sigma = sigma_unit * trial_scale
         pressure = 0.0
         if code == 1:
-            pressure = virial_pressure(trial, radii, nodes, segments, half_thickness, pp, pw,
-                                       fp[ALPHA], area) * sigma * sigma
-        if abs(pressure - p_target) < fp[P_TOL] * p_target:
+            pressure = virial_pressure(trial, system, area) * sigma * sigma
+        if abs(pressure - p_target) < params.pressure_tolerance * p_target:
             pos[:] = trial
             return JAMMED, trial_scale, pressure, growth
         if pressure > 0.0:
@@ -415,27 +396,14 @@ def jam_trial(pos, ratios, nodes, segments, half_thickness, pp, pw, area, fp, ip
             state_scale = trial_scale
             just_separated = code == 2
             state_touches = code == 1 and (
-                pressure > 0.0 or _any_overlap(trial, radii, nodes, segments, half_thickness,
-                                               pp, pw))
+                pressure > 0.0 or overlap_mask(trial, radii, nodes, segments, half_thickness,
+                                               pp, pw).any())
             if trial_step < step:
                 step -= trial_step  # stay inside the bracket below the last rejection
         elif trial_step < step:
             step = trial_step  # the prediction overshot: it bounds the bracket
         else:
             step *= 0.5
-            if step < fp[MIN_STEP]:
+            if step < params.min_step:
                 pos[:] = state
                 return PRESSURE_JUMP, state_scale, pressure, growth
-
-
-@njit(cache=True)
-def _any_overlap(pos, radii, nodes, segments, half_thickness, pp, pw):
-    for c in range(pp.shape[0]):
-        j, k = pp[c, 0], pp[c, 1]
-        if (pos[j, 0] - pos[k, 0]) ** 2 + (pos[j, 1] - pos[k, 1]) ** 2 < (radii[j] + radii[k]) ** 2:
-            return True
-    for c in range(pw.shape[0]):
-        j = pw[c, 0]
-        if disk_wall(pos, j, nodes, segments, pw[c, 1], half_thickness)[6] < radii[j]:
-            return True
-    return False

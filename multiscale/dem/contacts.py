@@ -14,6 +14,7 @@ energy with respect to the nodes.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -28,6 +29,7 @@ from multiscale.errors import ParameterError
 
 __all__ = [
     "Contacts",
+    "DiskSystem",
     "Potential",
     "Walls",
     "all_pairs",
@@ -118,6 +120,37 @@ def disk_wall_pairs(n_disks: int, n_segments: int) -> np.ndarray:
     return np.stack([d.ravel(), s.ravel()], axis=1).astype(np.int64)
 
 
+class DiskSystem(NamedTuple):
+    """Disks among fixed walls as the compiled kernels read them (see :func:`disk_system`).
+
+    Attributes
+    ----------
+    radii : (n,) float array
+    nodes : (m, 2) float array
+        Wall nodes (fixed).
+    segments : (S, 2) int array
+    half_thickness : float
+        Half the wall thickness.
+    pp, pw : (P, 2), (Q, 2) int arrays
+        Candidate disk pairs and (disk, segment) pairs.
+    eps_pp, eps_pb, alpha : float
+        The contact law (:class:`Potential`).
+    node_forces : (m, 2) float array
+        Scratch for the reactions on the wall nodes, which a relaxation does not read.
+    """
+
+    radii: np.ndarray
+    nodes: np.ndarray
+    segments: np.ndarray
+    half_thickness: float
+    pp: np.ndarray
+    pw: np.ndarray
+    eps_pp: float
+    eps_pb: float
+    alpha: float
+    node_forces: np.ndarray
+
+
 # --------------------------------------------------------------------- kernels
 @njit(cache=True)
 def accumulate(pos, radii, nodes, segments, half_thickness, pp, pw, eps_pp, eps_pb, alpha,
@@ -164,7 +197,35 @@ def accumulate(pos, radii, nodes, segments, half_thickness, pp, pw, eps_pp, eps_
 
 
 @njit(cache=True)
-def _pair_terms(pos, radii, nodes, segments, half_thickness, pp, pw, eps_pp, eps_pb, alpha):
+def disk_forces(system, pos, f):
+    """Energy of the :class:`DiskSystem` at ``pos``; the forces on the disks into ``f``.
+
+    ``f`` (n, 2) is overwritten; the signature of a system's forces in
+    :func:`multiscale.dem.fire.fire_loop`.
+    """
+    f[:] = 0.0
+    s = system
+    return accumulate(pos, s.radii, s.nodes, s.segments, s.half_thickness, s.pp, s.pw,
+                      s.eps_pp, s.eps_pb, s.alpha, f, s.node_forces)
+
+
+@njit(cache=True)
+def overlap_mask(pos, radii, nodes, segments, half_thickness, pp, pw):
+    """Which candidate pairs overlap: ``(P + Q,)`` bools, disk pairs first."""
+    mask = np.zeros(pp.shape[0] + pw.shape[0], dtype=np.bool_)
+    for c in range(pp.shape[0]):
+        j, k = pp[c, 0], pp[c, 1]
+        d2 = (pos[j, 0] - pos[k, 0]) ** 2 + (pos[j, 1] - pos[k, 1]) ** 2
+        mask[c] = d2 < (radii[j] + radii[k]) ** 2
+    for c in range(pw.shape[0]):
+        gap = disk_wall(pos, pw[c, 0], nodes, segments, pw[c, 1], half_thickness)[6]
+        j = pw[c, 0]
+        mask[pp.shape[0] + c] = gap < radii[j]
+    return mask
+
+
+@njit(cache=True)
+def pair_terms(pos, radii, nodes, segments, half_thickness, pp, pw, eps_pp, eps_pb, alpha):
     """Per-candidate overlap, force magnitude, unit normal, arm and segment parameter."""
     n_pp, n_pw = pp.shape[0], pw.shape[0]
     pp_out = np.zeros((n_pp, 6))  # overlap, force, nx, ny, r, energy
@@ -218,6 +279,13 @@ def prepare_system(positions, radii, walls, pp_pairs, pw_pairs):
     pp_pairs = np.ascontiguousarray(pp_pairs, dtype=np.int64).reshape(-1, 2)
     pw_pairs = np.ascontiguousarray(pw_pairs, dtype=np.int64).reshape(-1, 2)
     return positions, radii, walls, pp_pairs, pw_pairs
+
+
+def disk_system(radii, walls: Walls, potential: Potential, pp_pairs, pw_pairs) -> DiskSystem:
+    """The :class:`DiskSystem` of arrays from :func:`prepare_system`."""
+    return DiskSystem(radii, walls.nodes, walls.segments, 0.5 * walls.thickness, pp_pairs,
+                      pw_pairs, potential.eps_pp, potential.eps_pb, potential.alpha,
+                      np.zeros_like(walls.nodes))
 
 
 @dataclass(frozen=True, eq=False)
@@ -316,7 +384,7 @@ def contacts(positions, radii, walls: Walls | None, potential: Potential,
              pp_pairs=None, pw_pairs=None) -> Contacts:
     """List the overlapping pairs with their overlaps, forces and geometry."""
     positions, radii, walls, pp, pw = prepare_system(positions, radii, walls, pp_pairs, pw_pairs)
-    pp_out, pw_out = _pair_terms(positions, radii, walls.nodes, walls.segments,
+    pp_out, pw_out = pair_terms(positions, radii, walls.nodes, walls.segments,
                                  0.5 * walls.thickness, pp, pw, potential.eps_pp,
                                  potential.eps_pb, potential.alpha)
     on_pp = pp_out[:, 0] > 0.0

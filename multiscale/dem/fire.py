@@ -9,10 +9,22 @@ semi-implicit (symplectic) Euler integration, a half step back and a velocity
 reset when :math:`P \le 0` (uphill), bounds ``dt_min <= dt <= dt_max``, and an
 initial delay during which ``dt`` is not reduced.
 
-The algorithm is an ``init``/``step`` pair over an explicit :class:`FireState`;
-:func:`minimize` is the driver that owns the convergence test. The update
-itself, :func:`fire_update`, is one compiled kernel that the compiled drivers
-of the package (e.g. :func:`multiscale.dem.relax.relax_disks`) share.
+The algorithm is written once, as compiled code:
+
+- :func:`fire_update` advances positions and velocities by one step, given the
+  forces; its scalars (time step, mixing, counters) travel in a
+  :class:`FireScalars` record and its parameters in a :class:`FireKernelParams`
+  record, the frozen :class:`FireParams` as numba reads it;
+- :func:`fire_loop` is the loop (forces, convergence test on the largest force,
+  step) over any system: a typed record of fixed arrays and a compiled function
+  ``forces(system, x, f) -> energy``. It is inlined into one small cached driver
+  per system (:func:`multiscale.dem.relax.relax_kernel` for disks among walls,
+  used by the jamming too; :func:`multiscale.ring._kernels.ring_fire` for the
+  ring), so each driver is compiled once and read from numba's cache afterwards.
+
+:func:`minimize` is the readable driver for a Python ``energy_and_force``
+callable, an ``init``/``step`` pair over an explicit :class:`FireState`; the
+compiled drivers are tested against it.
 
 Bitzek, Koskinen, Gähler, Moseler, Gumbsch, Phys. Rev. Lett. 97, 170201 (2006).
 """
@@ -22,6 +34,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -30,10 +43,19 @@ from multiscale._validate import finite_number, integer_at_least
 from multiscale.errors import ParameterError
 
 __all__ = [
+    "CONVERGED",
+    "MAX_STEPS",
+    "STATUS_NAMES",
+    "STUCK",
+    "FireKernelParams",
     "FireParams",
+    "FireRun",
+    "FireScalars",
     "FireState",
     "MinimizeResult",
     "fire_init",
+    "fire_loop",
+    "fire_start",
     "fire_step",
     "fire_update",
     "max_force",
@@ -41,6 +63,66 @@ __all__ = [
 ]
 
 log = logging.getLogger(__name__)
+
+#: Outcomes of :func:`fire_loop`, indices into :data:`STATUS_NAMES`.
+CONVERGED, MAX_STEPS, STUCK = 0, 1, 2
+STATUS_NAMES = ("converged", "max_steps", "stuck")
+
+
+class FireKernelParams(NamedTuple):
+    """The parameters of :class:`FireParams` as the compiled kernels read them.
+
+    Built once by :meth:`FireParams.kernel_params`; the same fields, ``dt`` in
+    the caller's time unit.
+    """
+
+    dt: float
+    dt_max_factor: float
+    dt_min_factor: float
+    n_delay: int
+    f_inc: float
+    f_dec: float
+    alpha_start: float
+    f_alpha: float
+    max_uphill: int
+    initial_delay: bool
+
+
+class FireScalars(NamedTuple):
+    """The scalar part of a FIRE 2.0 state (positions, velocities and forces are arrays).
+
+    Attributes
+    ----------
+    dt, alpha : float
+        Time step and velocity mixing.
+    dt_max, dt_min : float
+        Bounds on ``dt`` for this run: the factors of :class:`FireParams` times
+        the initial step.
+    n_positive, n_negative : int
+        Steps in a row with ``P > 0`` and with ``P <= 0``.
+    n_steps : int
+        Steps taken since the start (the initial delay counts them).
+    """
+
+    dt: float
+    alpha: float
+    dt_max: float
+    dt_min: float
+    n_positive: int
+    n_negative: int
+    n_steps: int
+
+
+class FireRun(NamedTuple):
+    """Outcome of :func:`fire_loop`: the energy and largest force at the last
+    positions, the steps taken in this call, the status (:data:`CONVERGED`,
+    :data:`MAX_STEPS` or :data:`STUCK`) and the scalars to continue from."""
+
+    energy: float
+    n_steps: int
+    status: int
+    max_force: float
+    scalars: FireScalars
 
 
 @dataclass(frozen=True)
@@ -87,64 +169,73 @@ class FireParams:
         integer_at_least("n_delay", self.n_delay, 0)
         integer_at_least("max_uphill", self.max_uphill, 1)
 
-    def kernel_array(self, dt: float | None = None) -> np.ndarray:
-        """The parameters as the float array that :func:`fire_update` reads.
+    def kernel_params(self) -> FireKernelParams:
+        """These parameters as the typed record that the compiled kernels read."""
+        return FireKernelParams(float(self.dt), float(self.dt_max_factor),
+                                float(self.dt_min_factor), int(self.n_delay), float(self.f_inc),
+                                float(self.f_dec), float(self.alpha_start), float(self.f_alpha),
+                                int(self.max_uphill), bool(self.initial_delay))
 
-        ``[dt_max, dt_min, n_delay, f_inc, f_dec, alpha_start, f_alpha, max_uphill,
-        initial_delay]`` for the initial step ``dt`` (default ``self.dt``).
-        """
-        dt = self.dt if dt is None else dt
-        return np.array([
-            self.dt_max_factor * dt, self.dt_min_factor * dt, self.n_delay, self.f_inc,
-            self.f_dec, self.alpha_start, self.f_alpha, self.max_uphill,
-            1.0 if self.initial_delay else 0.0,
-        ])
+    def initial_scalars(self, dt: float | None = None) -> FireScalars:
+        """The scalars of a run at rest whose initial step is ``dt`` (default ``self.dt``)."""
+        return fire_start(self.kernel_params(), float(self.dt if dt is None else dt))
+
+
+# -------------------------------------------------------------- compiled kernels
+@njit(cache=True)
+def fire_start(params, dt):
+    """The :class:`FireScalars` of a run at rest with initial step ``dt``.
+
+    ``params`` is a :class:`FireKernelParams`; the bounds on the step are its
+    factors times ``dt``.
+    """
+    return FireScalars(dt, params.alpha_start, params.dt_max_factor * dt,
+                       params.dt_min_factor * dt, 0, 0, 0)
 
 
 @njit(cache=True)
-def fire_update(x, v, f, scalars, counters, params):
-    """Advance ``x`` and ``v`` by one FIRE 2.0 step, given the forces ``f`` at ``x``.
+def fire_update(x, v, f, scalars, params):
+    """Advance ``x`` and ``v`` in place by one FIRE 2.0 step, given the forces ``f`` at ``x``.
 
     Parameters
     ----------
     x, v, f : C-contiguous float arrays of one shape
         Positions and velocities are updated in place.
-    scalars : (2,) float array
-        ``[dt, alpha]``, updated in place.
-    counters : (3,) int array
-        ``[steps with P > 0 in a row, steps with P <= 0 in a row, step]``, updated.
-    params : (9,) float array
-        From :meth:`FireParams.kernel_array`.
+    scalars : FireScalars
+    params : FireKernelParams
 
     Returns
     -------
-    bool
-        False when more than ``max_uphill`` uphill steps came in a row (stop).
+    (FireScalars, bool)
+        The new scalars, and False when more than ``max_uphill`` uphill steps came
+        in a row (stop; ``x`` and ``v`` are then unchanged).
     """
     xs, vs, fs = x.reshape(-1), v.reshape(-1), f.reshape(-1)
-    dt, alpha = scalars[0], scalars[1]
+    dt, alpha = scalars.dt, scalars.alpha
+    n_positive, n_negative = scalars.n_positive, scalars.n_negative
     power = 0.0
     for i in range(fs.size):
         power += fs[i] * vs[i]
     if power > 0.0:
-        counters[0] += 1
-        counters[1] = 0
-        if counters[0] > params[2]:
-            dt = min(dt * params[3], params[0])
-            alpha *= params[6]
+        n_positive += 1
+        n_negative = 0
+        if n_positive > params.n_delay:
+            dt = min(dt * params.f_inc, scalars.dt_max)
+            alpha *= params.f_alpha
     else:
-        counters[0] = 0
-        counters[1] += 1
-        if counters[1] > params[7]:
-            return False
+        n_positive = 0
+        n_negative += 1
+        if n_negative > params.max_uphill:
+            return FireScalars(dt, alpha, scalars.dt_max, scalars.dt_min, n_positive,
+                               n_negative, scalars.n_steps), False
         # half step back along the step just taken, then stop
         for i in range(xs.size):
             xs[i] -= 0.5 * dt * vs[i]
             vs[i] = 0.0
-        if not (params[8] > 0.0 and counters[2] < params[2]):
-            if dt * params[4] >= params[1]:
-                dt *= params[4]
-            alpha = params[5]
+        if not (params.initial_delay and scalars.n_steps < params.n_delay):
+            if dt * params.f_dec >= scalars.dt_min:
+                dt *= params.f_dec
+            alpha = params.alpha_start
     # semi-implicit Euler with velocity mixing
     vv = 0.0
     ff = 0.0
@@ -158,10 +249,8 @@ def fire_update(x, v, f, scalars, counters, params):
             vs[i] = (1.0 - alpha) * vs[i] + mix * fs[i]
     for i in range(xs.size):
         xs[i] += dt * vs[i]
-    counters[2] += 1
-    scalars[0] = dt
-    scalars[1] = alpha
-    return True
+    return FireScalars(dt, alpha, scalars.dt_max, scalars.dt_min, n_positive, n_negative,
+                       scalars.n_steps + 1), True
 
 
 @njit(cache=True)
@@ -177,6 +266,65 @@ def max_force(f):
     return np.sqrt(best)
 
 
+@njit(inline="always")
+def fire_loop(forces, system, x, v, f, scalars, params, force_tolerance, max_steps):
+    """FIRE 2.0 on ``x`` in place until the largest force is below ``force_tolerance``.
+
+    Parameters
+    ----------
+    forces : compiled function
+        ``forces(system, x, f) -> energy``: the energy at ``x``, the forces
+        (minus its gradient) written into ``f`` (overwritten).
+    system : typed record
+        The fixed arrays and constants that ``forces`` reads.
+    x, v, f : C-contiguous float arrays of one shape
+        Positions and velocities (updated in place) and the forces' buffer
+        (the forces at the final ``x`` on return).
+    scalars : FireScalars
+        Where to start (:func:`fire_start`, or the scalars of the previous call:
+        a driver can run in chunks).
+    params : FireKernelParams
+    force_tolerance : float
+        Convergence when the largest row norm of ``f`` is below it.
+    max_steps : int
+        Steps allowed in this call.
+
+    Returns
+    -------
+    FireRun
+
+    Notes
+    -----
+    Inlined (numba IR) into one cached driver per system, e.g.::
+
+        @njit(cache=True)
+        def relax_kernel(system, x, v, f, scalars, params, force_tolerance, max_steps):
+            return fire_loop(disk_forces, system, x, v, f, scalars, params,
+                             force_tolerance, max_steps)
+
+    A compiled function passed at run time cannot be cached by numba; inlined, it
+    is an ordinary call of the driver's module.
+    """
+    energy = forces(system, x, f)
+    status = MAX_STEPS
+    done = 0
+    while True:
+        fmax = max_force(f)
+        if fmax < force_tolerance:
+            status = CONVERGED
+            break
+        if done >= max_steps:
+            break
+        scalars, ok = fire_update(x, v, f, scalars, params)
+        if not ok:
+            status = STUCK
+            break
+        done += 1
+        energy = forces(system, x, f)
+    return FireRun(energy, done, status, fmax, scalars)
+
+
+# ------------------------------------------------------ the reference Python driver
 @dataclass(frozen=True, eq=False)
 class FireState:
     """State of a FIRE minimisation (arrays are owned by the state)."""
@@ -224,15 +372,17 @@ def fire_step(state: FireState, energy_and_force: EnergyForce,
     x = np.ascontiguousarray(state.positions).copy()
     v = np.ascontiguousarray(state.velocities).copy()
     f = np.ascontiguousarray(state.forces)
-    scalars = np.array([state.dt, state.alpha])
-    counters = np.array([state.n_positive, state.n_negative, state.n_steps], dtype=np.int64)
     # dt bounds are relative to the initial step, params.dt
-    ok = fire_update(x, v, f, scalars, counters, params.kernel_array())
+    start = params.initial_scalars()
+    scalars = start._replace(dt=float(state.dt), alpha=float(state.alpha),
+                             n_positive=state.n_positive, n_negative=state.n_negative,
+                             n_steps=state.n_steps)
+    scalars, ok = fire_update(x, v, f, scalars, params.kernel_params())
     if not ok:
         return replace(state, stuck=True)
     u, f_new = energy_and_force(x)
-    return FireState(x, v, _as_rows(f_new).reshape(x.shape), float(u), float(scalars[0]),
-                     float(scalars[1]), int(counters[0]), int(counters[1]), int(counters[2]))
+    return FireState(x, v, _as_rows(f_new).reshape(x.shape), float(u), scalars.dt,
+                     scalars.alpha, scalars.n_positive, scalars.n_negative, scalars.n_steps)
 
 
 @dataclass(frozen=True, eq=False)

@@ -107,30 +107,14 @@ class JammingParams:
         if finite_number("alpha", self.alpha) <= 1.0:
             raise ParameterError(f"alpha must be > 1, got {self.alpha!r}")
 
-    def kernel_arrays(self) -> tuple[np.ndarray, np.ndarray]:
-        f = self.fire
-        fp = np.zeros(18)
-        fp[kernel.P_TARGET] = self.target_pressure
-        fp[kernel.P_TOL] = self.pressure_tolerance
-        fp[kernel.GROWTH] = self.growth_step
-        fp[kernel.MIN_STEP] = self.min_step
-        fp[kernel.FTOL] = self.force_tolerance
-        fp[kernel.FIRE_DT] = f.dt
-        fp[kernel.DT_MAX_F] = f.dt_max_factor
-        fp[kernel.DT_MIN_F] = f.dt_min_factor
-        fp[kernel.N_DELAY] = f.n_delay
-        fp[kernel.F_INC] = f.f_inc
-        fp[kernel.F_DEC] = f.f_dec
-        fp[kernel.ALPHA_START] = f.alpha_start
-        fp[kernel.F_ALPHA] = f.f_alpha
-        fp[kernel.MAX_UPHILL] = f.max_uphill
-        fp[kernel.INIT_DELAY] = 1.0 if f.initial_delay else 0.0
-        fp[kernel.ALPHA] = self.alpha
-        fp[kernel.NEWTON_FTOL] = self.newton_start_tolerance
-        fp[kernel.USE_NEWTON] = 1.0 if self.use_newton else 0.0
-        ip = np.array([self.max_relax_steps, self.max_growth_steps, self.max_fire_steps],
-                      dtype=np.int64)
-        return fp, ip
+    def kernel_params(self) -> kernel.JammingKernelParams:
+        """These parameters as the typed record that the compiled protocol reads."""
+        return kernel.JammingKernelParams(
+            float(self.target_pressure), float(self.pressure_tolerance), float(self.growth_step),
+            float(self.min_step), float(self.force_tolerance),
+            float(self.newton_start_tolerance), bool(self.use_newton), float(self.alpha),
+            int(self.max_relax_steps), int(self.max_growth_steps), int(self.max_fire_steps),
+            self.fire.kernel_params())
 
 
 @dataclass(frozen=True, eq=False)
@@ -251,12 +235,11 @@ def jam(cell: Cell, n_disks: int, seed: int | np.random.SeedSequence = 0, radius
     walls = Walls.of_cell(cell)
     pp = all_pairs(len(ratios))
     pw = disk_wall_pairs(len(ratios), len(walls.segments))
-    fp, ip = params.kernel_arrays()
     pos = start.copy()
     work = np.zeros(4, dtype=np.int64)
     status, scale, pressure, growth = kernel.jam_trial(
         pos, ratios, walls.nodes, walls.segments, 0.5 * walls.thickness, pp, pw,
-        cell.free_area, fp, ip, scale0, work)
+        cell.free_area, params.kernel_params(), scale0, work)
     radii = ratios * scale
     seed_value = seed if isinstance(seed, int) else None
     reason = kernel.STATUS_NAMES[status]

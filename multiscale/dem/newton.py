@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from multiscale.dem.contacts import Potential, Walls, accumulate, prepare_system
+from multiscale.dem.contacts import Potential, Walls, accumulate, overlap_mask, prepare_system
 from multiscale.dem.fire import max_force
 from multiscale.dem.potentials import (
     disk_wall,
@@ -89,20 +89,6 @@ def hessian(positions, radii, walls: Walls | None, potential: Potential, pp_pair
 
 
 @njit(cache=True)
-def _overlap_mask(pos, radii, nodes, segments, half_thickness, pp, pw):
-    mask = np.zeros(pp.shape[0] + pw.shape[0], dtype=np.bool_)
-    for c in range(pp.shape[0]):
-        j, k = pp[c, 0], pp[c, 1]
-        d2 = (pos[j, 0] - pos[k, 0]) ** 2 + (pos[j, 1] - pos[k, 1]) ** 2
-        mask[c] = d2 < (radii[j] + radii[k]) ** 2
-    for c in range(pw.shape[0]):
-        gap = disk_wall(pos, pw[c, 0], nodes, segments, pw[c, 1], half_thickness)[6]
-        j = pw[c, 0]
-        mask[pp.shape[0] + c] = gap < radii[j]
-    return mask
-
-
-@njit(cache=True)
 def newton_polish(pos, radii, nodes, segments, half_thickness, pp, pw, alpha, ftol,
                   start_ftol, forces, max_iter=25):
     """Newton's method on the current contact network (eps = 1), in place.
@@ -114,7 +100,7 @@ def newton_polish(pos, radii, nodes, segments, half_thickness, pp, pw, alpha, ft
     """
     n = pos.shape[0]
     f_node = np.zeros_like(nodes)
-    network = _overlap_mask(pos, radii, nodes, segments, half_thickness, pp, pw)
+    network = overlap_mask(pos, radii, nodes, segments, half_thickness, pp, pw)
     flat = np.empty(2 * n)
     for it in range(max_iter):
         forces[:] = 0.0
@@ -147,7 +133,7 @@ def newton_polish(pos, radii, nodes, segments, half_thickness, pp, pw, alpha, ft
         for i in range(n):
             pos[i, 0] += step[2 * i]
             pos[i, 1] += step[2 * i + 1]
-        now = _overlap_mask(pos, radii, nodes, segments, half_thickness, pp, pw)
+        now = overlap_mask(pos, radii, nodes, segments, half_thickness, pp, pw)
         for c in range(network.size):
             if now[c] != network[c]:
                 return False, it + 1

@@ -29,6 +29,8 @@ from numba import njit
 __all__ = [
     "closest_point_on_segment",
     "disk_wall",
+    "point_wall",
+    "repulsive_contact",
     "repulsive_energy",
     "repulsive_force",
     "repulsive_stiffness",
@@ -59,6 +61,20 @@ def repulsive_force(overlap: float, eps: float, length: float, alpha: float) -> 
     return eps / length * overlap ** (alpha - 1.0)
 
 
+@njit(cache=True, inline="always")
+def repulsive_contact(overlap: float, eps: float, length: float, alpha: float):
+    r"""``(energy, force)`` of one contact that overlaps (``overlap > 0``).
+
+    :func:`repulsive_energy` and :func:`repulsive_force` at once, with the linear
+    spring (``alpha = 2``) written without a power: :math:`\tfrac{\epsilon}{2}\xi^2`
+    and :math:`\tfrac{\epsilon}{\sigma}\xi` (the ring's hot path; equal to the
+    general formulas to round-off).
+    """
+    if alpha == 2.0:
+        return 0.5 * eps * overlap * overlap, eps / length * overlap
+    return repulsive_energy(overlap, eps, alpha), repulsive_force(overlap, eps, length, alpha)
+
+
 @njit(cache=True)
 def repulsive_stiffness(overlap: float, eps: float, length: float, alpha: float) -> float:
     r""":math:`\partial^2 U/\partial r^2 = \frac{\epsilon(\alpha-1)}{\sigma^2}\,\xi^{\alpha-2}`."""
@@ -84,17 +100,28 @@ def closest_point_on_segment(px, py, ax, ay, bx, by):
 
 
 @njit(cache=True)
-def disk_wall(pos, j, nodes, segments, w, half_thickness):
-    """Geometry of disk j against wall segment w.
+def point_wall(px, py, ax, ay, bx, by, half_thickness):
+    """Geometry of point p against the wall whose centre-line is the segment a-b.
 
-    Returns ``(a, b, s, dx, dy, dist, gap)``: the segment's nodes, the closest
-    point's parameter ``s`` (``c = a + s (b - a)``), the vector from it to the
-    centre, its length, and the gap to the wall's face (``dist - half_thickness``).
+    Returns ``(s, dx, dy, dist, gap)``: the closest point's parameter ``s``
+    (``c = a + s (b - a)``), the vector from it to ``p``, its length, and the gap
+    to the wall's face (``dist - half_thickness``).
+    """
+    s, cx, cy = closest_point_on_segment(px, py, ax, ay, bx, by)
+    dx = px - cx
+    dy = py - cy
+    dist = np.sqrt(dx * dx + dy * dy)
+    return s, dx, dy, dist, dist - half_thickness
+
+
+@njit(cache=True)
+def disk_wall(pos, j, nodes, segments, w, half_thickness):
+    """Geometry of disk j against wall segment w (:func:`point_wall` by indices).
+
+    Returns ``(a, b, s, dx, dy, dist, gap)``: the segment's nodes, then
+    :func:`point_wall` of the disk's centre.
     """
     a, b = segments[w, 0], segments[w, 1]
-    s, cx, cy = closest_point_on_segment(pos[j, 0], pos[j, 1], nodes[a, 0], nodes[a, 1],
-                                         nodes[b, 0], nodes[b, 1])
-    dx = pos[j, 0] - cx
-    dy = pos[j, 1] - cy
-    dist = np.sqrt(dx * dx + dy * dy)
-    return a, b, s, dx, dy, dist, dist - half_thickness
+    s, dx, dy, dist, gap = point_wall(pos[j, 0], pos[j, 1], nodes[a, 0], nodes[a, 1],
+                                      nodes[b, 0], nodes[b, 1], half_thickness)
+    return a, b, s, dx, dy, dist, gap

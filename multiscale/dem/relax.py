@@ -1,8 +1,10 @@
 """Compiled FIRE relaxation of disks among fixed walls.
 
-The whole loop -- forces, :func:`multiscale.dem.fire.fire_update`, convergence
-test -- runs in one numba function, so a relaxation costs no Python per step.
-It is the hot path of the jamming protocol; :func:`multiscale.dem.fire.minimize`
+:func:`relax_kernel` is the shared FIRE 2.0 loop
+(:func:`multiscale.dem.fire.fire_loop`) over a
+:class:`multiscale.dem.contacts.DiskSystem`, so a relaxation costs no Python
+per step. It is the hot path of the jamming protocol
+(:mod:`multiscale.dem._jamming_kernel` calls it); :func:`multiscale.dem.fire.minimize`
 is the readable reference it is tested against.
 """
 
@@ -12,43 +14,21 @@ import numpy as np
 from numba import njit
 
 from multiscale._validate import finite_number, integer_at_least
-from multiscale.dem.contacts import Potential, Walls, accumulate, prepare_system
-from multiscale.dem.fire import FireParams, MinimizeResult, fire_update, max_force
+from multiscale.dem.contacts import Potential, Walls, disk_forces, disk_system, prepare_system
+from multiscale.dem.fire import STATUS_NAMES, FireParams, MinimizeResult, fire_loop
 from multiscale.errors import ParameterError
 
 __all__ = ["natural_time_step", "relax_disks"]
 
 
 @njit(cache=True)
-def relax_kernel(pos, radii, nodes, segments, half_thickness, pp, pw, eps_pp, eps_pb, alpha,
-                 fire_params, dt, force_tolerance, max_steps, forces):
-    """FIRE-minimise ``pos`` in place; returns ``(energy, n_steps, status, max_force)``.
+def relax_kernel(system, pos, v, forces, scalars, params, force_tolerance, max_steps):
+    """FIRE 2.0 on the disks of ``system`` (a DiskSystem), in place; a FireRun.
 
-    ``status``: 0 converged, 1 step limit, 2 stuck (uphill limit). ``forces``
-    (n, 2) receives the final forces.
+    See :func:`multiscale.dem.fire.fire_loop` for the arguments.
     """
-    v = np.zeros_like(pos)
-    f_node = np.zeros_like(nodes)
-    scalars = np.array([dt, fire_params[5]])
-    counters = np.zeros(3, dtype=np.int64)
-    forces[:] = 0.0
-    energy = accumulate(pos, radii, nodes, segments, half_thickness, pp, pw, eps_pp, eps_pb,
-                        alpha, forces, f_node)
-    status = 1
-    while True:
-        fmax = max_force(forces)
-        if fmax < force_tolerance:
-            status = 0
-            break
-        if counters[2] >= max_steps:
-            break
-        if not fire_update(pos, v, forces, scalars, counters, fire_params):
-            status = 2
-            break
-        forces[:] = 0.0
-        energy = accumulate(pos, radii, nodes, segments, half_thickness, pp, pw, eps_pp,
-                            eps_pb, alpha, forces, f_node)
-    return energy, counters[2], status, max_force(forces)
+    return fire_loop(disk_forces, system, pos, v, forces, scalars, params, force_tolerance,
+                     max_steps)
 
 
 def natural_time_step(radii, potential: Potential) -> float:
@@ -60,9 +40,6 @@ def natural_time_step(radii, potential: Potential) -> float:
     r = float(np.min(radii))
     k = max(potential.eps_pp / (2.0 * r) ** 2, potential.eps_pb / r**2) * (potential.alpha - 1)
     return 1.0 / np.sqrt(k)
-
-
-_STATUS = ("converged", "max_steps", "stuck")
 
 
 def relax_disks(positions, radii, walls: Walls | None, potential: Potential,
@@ -92,9 +69,8 @@ def relax_disks(positions, radii, walls: Walls | None, potential: Potential,
     pos = pos.copy()
     dt = params.dt * natural_time_step(radii, potential)
     forces = np.zeros_like(pos)
-    energy, n_steps, status, fmax = relax_kernel(
-        pos, radii, walls.nodes, walls.segments, 0.5 * walls.thickness, pp, pw,
-        potential.eps_pp, potential.eps_pb, potential.alpha, params.kernel_array(dt), dt, tol,
-        max_steps, forces)
-    return MinimizeResult(pos, float(energy), forces, status == 0, int(n_steps), float(fmax),
-                          _STATUS[status])
+    run = relax_kernel(disk_system(radii, walls, potential, pp, pw), pos, np.zeros_like(pos),
+                       forces, params.initial_scalars(dt), params.kernel_params(), tol,
+                       max_steps)
+    return MinimizeResult(pos, float(run.energy), forces, run.status == 0, int(run.n_steps),
+                          float(run.max_force), STATUS_NAMES[run.status])

@@ -14,6 +14,10 @@ positive pressure :math:`P = (\Sigma_{xx} + \Sigma_{yy})/2`; the shear stress is
 in pure shear. Units: force x length / area (eps/sigma^2 in reduced units, N/mm
 in the ring model, where dividing by the height gives MPa).
 
+For central forces :math:`f_c \parallel r_c`, so the trace needs no tensor:
+:math:`P = \frac{1}{2A}\sum_c |f_c|\,|r_c|` (:func:`virial_pressure`, the
+compiled form that the jamming protocol reads after every relaxation).
+
 Pashine et al., Extreme Mech. Lett. 63, 102055 (2023), eqs. 3-4.
 """
 
@@ -22,11 +26,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from multiscale._validate import positive_length
-from multiscale.dem.contacts import Contacts
+from multiscale.dem.contacts import Contacts, pair_terms
 
-__all__ = ["Stress", "virial_stress"]
+__all__ = ["Stress", "virial_pressure", "virial_stress"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,3 +80,24 @@ def virial_stress(contacts: Contacts, area: float) -> Stress:
     pp = np.einsum("ca,cb->ab", f_pp, r_pp) / area
     pw = np.einsum("ca,cb->ab", f_pw, r_pw) / area
     return Stress(pp, pw)
+
+
+@njit(cache=True)
+def virial_pressure(pos, system, area):
+    """P = (Sigma_xx + Sigma_yy) / 2 of the disks of ``system`` (a DiskSystem) at ``pos``.
+
+    ``(1 / 2A) sum_c |f_c| |r_c|`` over the disk pairs then the disk-wall pairs
+    (``r`` the centre distance, or the gap from the wall's face); units of the
+    system's ``eps / length^2``.
+    """
+    s = system
+    pp_out, pw_out = pair_terms(pos, s.radii, s.nodes, s.segments, s.half_thickness, s.pp,
+                                s.pw, s.eps_pp, s.eps_pb, s.alpha)
+    total = 0.0
+    for c in range(pp_out.shape[0]):
+        if pp_out[c, 0] > 0.0:
+            total += pp_out[c, 1] * pp_out[c, 4]
+    for c in range(pw_out.shape[0]):
+        if pw_out[c, 0] > 0.0:
+            total += pw_out[c, 1] * pw_out[c, 4]
+    return 0.5 * total / area

@@ -16,20 +16,24 @@ scales, hydrostatic pressure, cord, dead shear forces). The corner angle is
 :math:`a = x_p - x_i`, :math:`b = x_q - x_i`, well defined for any angle;
 :math:`\theta - \theta^0` is wrapped to :math:`(-\pi, \pi]`.
 
-The kernels are private: :mod:`multiscale.ring.model` binds the fixed arrays.
+The kernels are private: :mod:`multiscale.ring.model` binds the fixed arrays
+(a :class:`RingSystem`); :func:`ring_fire` is the shared FIRE 2.0 loop
+(:func:`multiscale.dem.fire.fire_loop`) on it.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
-from multiscale.dem.fire import fire_update
+from multiscale.dem.fire import fire_loop
 from multiscale.dem.potentials import (
     closest_point_on_segment,
     disk_wall,
-    repulsive_energy,
-    repulsive_force,
+    point_wall,
+    repulsive_contact,
 )
 
 # indices of the energy parts
@@ -66,14 +70,6 @@ def convex_hull(points):
     for t in range(m - 2, -1, -1):  # upper chain
         k = _push_hull(points, hull, k, lower, order[t])
     return hull[: k - 1].copy()
-
-
-@njit(cache=True, inline="always")
-def _contact(xi, eps, length, alpha):
-    """``(energy, force)`` of one contact; alpha = 2 without a power (the hot path)."""
-    if alpha == 2.0:
-        return 0.5 * eps * xi * xi, eps / length * xi
-    return repulsive_energy(xi, eps, alpha), repulsive_force(xi, eps, length, alpha)
 
 
 @njit(cache=True)
@@ -153,7 +149,7 @@ def ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
             continue
         r = np.sqrt(r2)
         xi = 1.0 - r / sigma
-        e, g = _contact(xi, eps_pp[c], sigma, alpha)
+        e, g = repulsive_contact(xi, eps_pp[c], sigma, alpha)
         parts[CONTACT] += e
         if r > 0.0:
             g /= r
@@ -170,7 +166,7 @@ def ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
         if gap >= radii[d_]:
             continue
         xi = 1.0 - gap / radii[d_]
-        e, g = _contact(xi, eps_pw[c], radii[d_], alpha)
+        e, g = repulsive_contact(xi, eps_pw[c], radii[d_], alpha)
         parts[CONTACT] += e
         if dist > 0.0:
             g /= dist
@@ -229,47 +225,53 @@ def ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
     return total
 
 
-@njit(cache=True)
-def _max_row_norm(f):
-    best = 0.0
-    for i in range(f.shape[0]):
-        s = f[i, 0] * f[i, 0] + f[i, 1] * f[i, 1]
-        if s > best:
-            best = s
-    return np.sqrt(best)
+class RingSystem(NamedTuple):
+    """The fixed arguments of :func:`ring_energy_forces` (in its order) and the
+    buffer ``parts`` (6,) that receives the energy's parts."""
+
+    n_nodes: int
+    bonds: np.ndarray
+    rest: np.ndarray
+    k_bond: np.ndarray
+    joints: np.ndarray
+    theta0: np.ndarray
+    k_theta: float
+    radii: np.ndarray
+    half_t: float
+    pp: np.ndarray
+    eps_pp: np.ndarray
+    pw: np.ndarray
+    eps_pw: np.ndarray
+    alpha: float
+    outer: np.ndarray
+    p_h: float
+    tension: float
+    load_nodes: np.ndarray
+    load_forces: np.ndarray
+    load_ref: np.ndarray
+    free: np.ndarray
+    parts: np.ndarray
 
 
 @njit(cache=True)
-def ring_fire(x, v, scalars, counters, fire_params, tol, max_steps,
-              n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
-              radii, half_t, pp, eps_pp, pw, eps_pw, alpha,
-              outer, p_h, tension, load_nodes, load_forces, load_ref, free, f, parts):
-    """FIRE 2.0 on all degrees of freedom, in place, for up to ``max_steps`` steps.
+def ring_forces(system, x, f):
+    """Energy of the :class:`RingSystem` at ``x``; forces into ``f``, parts into its ``parts``."""
+    s = system
+    return ring_energy_forces(x, s.n_nodes, s.bonds, s.rest, s.k_bond, s.joints, s.theta0,
+                              s.k_theta, s.radii, s.half_t, s.pp, s.eps_pp, s.pw, s.eps_pw,
+                              s.alpha, s.outer, s.p_h, s.tension, s.load_nodes, s.load_forces,
+                              s.load_ref, s.free, f, s.parts)
 
-    ``v``, ``scalars = [dt, alpha]`` and ``counters`` carry the FIRE state between
-    calls, so a driver can run in chunks. Returns ``(energy, steps, status, max_force)``
-    with status 0 converged, 1 step limit, 2 stuck.
+
+@njit(cache=True)
+def ring_fire(system, x, v, f, scalars, params, force_tolerance, max_steps):
+    """FIRE 2.0 on all degrees of freedom of the ring, in place; a FireRun.
+
+    The shared loop (:func:`multiscale.dem.fire.fire_loop`): ``v`` and
+    ``scalars`` carry the state between calls, so a driver can run in chunks.
     """
-    energy = ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
-                                radii, half_t, pp, eps_pp, pw, eps_pw, alpha, outer, p_h,
-                                tension, load_nodes, load_forces, load_ref, free, f, parts)
-    status = 1
-    done = 0
-    while True:
-        fmax = _max_row_norm(f)
-        if fmax < tol:
-            status = 0
-            break
-        if done >= max_steps:
-            break
-        if not fire_update(x, v, f, scalars, counters, fire_params):
-            status = 2
-            break
-        done += 1
-        energy = ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
-                                    radii, half_t, pp, eps_pp, pw, eps_pw, alpha, outer, p_h,
-                                    tension, load_nodes, load_forces, load_ref, free, f, parts)
-    return energy, done, status, _max_row_norm(f)
+    return fire_loop(ring_forces, system, x, v, f, scalars, params, force_tolerance,
+                     max_steps)
 
 
 # ----------------------------------------------------------------- sanity checks
@@ -360,8 +362,7 @@ def escaped_disks(x, n_nodes, cell_loops, disk_cells, radii, half_t, max_overlap
                     winding += 1
             elif by <= py and cross < 0.0:
                 winding -= 1
-            s, cx, cy = closest_point_on_segment(px, py, ax, ay, bx, by)
-            gap = np.sqrt((px - cx) ** 2 + (py - cy) ** 2) - half_t
+            gap = point_wall(px, py, ax, ay, bx, by, half_t)[4]
             overlap = (radii[d] - gap) / radii[d]
             if overlap > worst:
                 worst = overlap

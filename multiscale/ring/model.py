@@ -541,18 +541,17 @@ class RingModel:
         """
         tol = positive_length("force_tolerance_n", force_tolerance_n, ParameterError)
         x = np.ascontiguousarray(x, dtype=float).reshape(-1, 2).copy()
-        args = self._args(load)
         v = np.zeros_like(x)
         dt = fire.dt / math.sqrt(self.stiffest_rate())
-        scalars = np.array([dt, fire.alpha_start])
-        counters = np.zeros(3, dtype=np.int64)
-        params = fire.kernel_array(dt)
+        scalars = fire.initial_scalars(dt)
+        params = fire.kernel_params()
         f = np.zeros_like(x)
         parts = np.zeros(kern.N_PARTS)
+        system = kern.RingSystem(*self._args(load), parts)
         done = 0
         while True:
-            energy, n, status, fmax = kern.ring_fire(x, v, scalars, counters, params, tol,
-                                                     min(chunk, max_steps - done), *args, f, parts)
+            energy, n, status, fmax, scalars = kern.ring_fire(
+                system, x, v, f, scalars, params, tol, min(chunk, max_steps - done))
             done += int(n)
             self.check(x, where=where)
             if status == 0:

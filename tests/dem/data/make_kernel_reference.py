@@ -3,7 +3,7 @@
 The stored file was made at commit 8ccc04c (before the FIRE loops were merged into
 one), from a checkout of that commit:
 
-    cd <checkout> && python <this file> <out.json>
+    PYTHONPATH=<checkout of 8ccc04c> python tests/dem/data/make_kernel_reference.py OUT.json
 
 ``tests/dem/test_kernel_reference.py`` recomputes every case with the code under test
 and compares with ``==``. Rerun this script only on purpose: a new file means new
@@ -76,8 +76,14 @@ def relax_cases() -> list[dict]:
 
 def minimize_case() -> dict:
     """The Python driver on three disks in a triangle (tests/dem/test_fire.py's system)."""
-    from multiscale.dem import FireParams, Potential, Walls, energy_and_forces, minimize
-    from multiscale.dem import natural_time_step
+    from multiscale.dem import (
+        FireParams,
+        Potential,
+        Walls,
+        energy_and_forces,
+        minimize,
+        natural_time_step,
+    )
     from multiscale.geometry import Cell
 
     tri = Cell.from_vertices([[0, 0], [10, 0], [5, 5 * np.sqrt(3)]], wall_thickness=0.4)
