@@ -75,8 +75,10 @@ def test_compiled_loop_matches_the_reference_driver():
     ref = minimize(ef, start, FireParams(dt=dt), force_tolerance=1e-11, max_steps=10_000)
     fast = relax_disks(start, radii, walls, pot, FireParams(dt=0.1), force_tolerance=1e-11)
     assert ref.converged and fast.converged
+    # the same algorithm, step by step: the same numbers
     assert ref.n_steps == fast.n_steps
-    np.testing.assert_allclose(fast.positions, ref.positions, atol=1e-12)
+    assert np.array_equal(fast.positions, ref.positions)
+    assert ref.energy == fast.energy
 
 
 def test_energy_decreases_in_the_sense_fire_guarantees():
@@ -132,17 +134,29 @@ def test_bad_fire_parameters_raise(kwargs):
         FireParams(**kwargs)
 
 
-def test_compiled_kernels_are_cached_on_disk_for_the_next_process():
+def test_compiled_drivers_are_cached_on_disk_for_the_next_process():
+    """The shared FIRE loop is inlined into one cached driver per system: a second
+    process loads the relaxation, the jamming and the ring from numba's cache."""
     code = (
         "import numpy as np\n"
         "from multiscale.dem import Potential, relax_disks\n"
         "from multiscale.dem.relax import relax_kernel\n"
+        "from multiscale.dem._jamming_kernel import jam_trial\n"
+        "from multiscale.dem.jamming import jam\n"
+        "from multiscale.geometry import Ring\n"
+        "from multiscale.ring import _kernels\n"
+        "from multiscale.ring.loads import Load, kernel_load\n"
+        "from multiscale.ring.model import RingModel\n"
         "relax_disks(np.array([[0.0, 0.0], [1.5, 0.0]]), [1.0, 1.0], None, Potential())\n"
-        "print(sum(relax_kernel.stats.cache_hits.values()),"
-        " sum(relax_kernel.stats.cache_misses.values()))\n"
+        "jam(Ring().cell, 2, seed=0)\n"
+        "model = RingModel.build(Ring(), 'disk:44')\n"
+        "model.relax(model.initial_state(), kernel_load(model, Load(pressure_mpa=0.01)))\n"
+        "for d in (relax_kernel, jam_trial, _kernels.ring_fire):\n"
+        "    print(sum(d.stats.cache_hits.values()), sum(d.stats.cache_misses.values()))\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
                          text=True).stdout.split()
-    hits, misses = int(out[0]), int(out[1])
-    assert hits >= 1 and misses == 0
+    counts = np.array(out, dtype=int).reshape(3, 2)
+    assert np.all(counts[:, 0] >= 1), counts
+    assert np.all(counts[:, 1] == 0), counts
