@@ -64,6 +64,10 @@ def scaling(n_cells: int) -> dict:
     for _ in range(2000):
         model.energy_and_forces(x, kl)
     t_eval = (time.perf_counter() - t0) / 2000
+    try:  # load the compiled loop (numba's cache) before timing it
+        model.relax(x, kl, max_steps=1, chunk=1)
+    except MultiscaleError:
+        pass
     t1 = time.perf_counter()
     steps = 0
     try:
