@@ -2,8 +2,10 @@
 
 Runs the whole command (start-up, worker processes, writing included) for N = 6
 and N = 7 disks in the default ring cell and prints one line per case:
-trials, seconds, trials/s, valid packings/s, failures, unique packings, and the
-peak resident memory of the whole process tree (sampled every 0.1 s).
+trials, seconds, trials/s, valid packings/s, failures, unique packings, the
+peak resident memory of the whole process tree (sampled every 0.1 s), and the
+CPU time of the whole tree with trials per CPU second (steadier than the wall
+clock on a shared machine).
 
     python benchmarks/bench_enumerate.py [--trials 20000] [--workers 2] [--particles 6 7]
 
@@ -16,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -53,6 +56,7 @@ def run_case(particles: int, trials: int, workers: int, seed: int) -> dict:
                "--trials", str(trials), "--workers", str(workers), "--seed", str(seed),
                "--no-progress", "--out", tmp]
         t0 = time.perf_counter()
+        cpu0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL)
         peak = 0
 
@@ -66,6 +70,8 @@ def run_case(particles: int, trials: int, workers: int, seed: int) -> dict:
         thread.start()
         proc.wait()
         seconds = time.perf_counter() - t0
+        cpu1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (cpu1.ru_utime + cpu1.ru_stime) - (cpu0.ru_utime + cpu0.ru_stime)
         thread.join()
         if proc.returncode != 0:
             raise SystemExit(f"enumerate failed with status {proc.returncode}")
@@ -73,7 +79,8 @@ def run_case(particles: int, trials: int, workers: int, seed: int) -> dict:
     return {"particles": particles, "trials": trials, "workers": workers, "seconds": seconds,
             "trials_per_s": trials / seconds, "packings_per_s": summary["valid"] / seconds,
             "failed": summary["failed"], "failures": summary["failures_by_reason"],
-            "unique": summary["unique"], "peak_rss_mb": peak / 1024.0}
+            "unique": summary["unique"], "peak_rss_mb": peak / 1024.0, "cpu_s": cpu,
+            "trials_per_cpu_s": trials / cpu}
 
 
 def main() -> None:
@@ -88,7 +95,8 @@ def main() -> None:
         print(f"N={r['particles']}  trials={r['trials']}  workers={r['workers']}  "
               f"{r['seconds']:.1f} s  {r['trials_per_s']:.1f} trials/s  "
               f"{r['packings_per_s']:.1f} packings/s  failed={r['failed']} {r['failures']}  "
-              f"unique={r['unique']}  peak memory {r['peak_rss_mb']:.0f} MB", flush=True)
+              f"unique={r['unique']}  peak memory {r['peak_rss_mb']:.0f} MB  "
+              f"cpu {r['cpu_s']:.1f} s  {r['trials_per_cpu_s']:.1f} trials per cpu-s", flush=True)
 
 
 if __name__ == "__main__":

@@ -4,7 +4,8 @@
    shear ramps (12 loading steps) at 5 pressures; wall-clock seconds.
 2. Scaling with the number of cells (16, 64, 256): time of one force evaluation
    and of one compiled FIRE step (5000 steps timed) of a ring with one disk per
-   cell (0.98 of the largest disk that fits its cell), under 0.01 MPa.
+   cell (0.98 of the largest disk that fits its cell), under 0.01 MPa (wall clock,
+   and CPU time, which is steadier on a shared machine).
 
 Run: ``.venv/bin/python benchmarks/bench_ring.py [PACKINGS.json:K]``.
 """
@@ -68,15 +69,16 @@ def scaling(n_cells: int) -> dict:
         model.relax(x, kl, max_steps=1, chunk=1)
     except MultiscaleError:
         pass
-    t1 = time.perf_counter()
+    t1, c1 = time.perf_counter(), time.process_time()
     steps = 0
     try:
         steps = model.relax(x, kl, max_steps=5000, chunk=5000).n_steps
     except MultiscaleError as exc:  # a step limit is expected: we time 5000 steps
         steps = 5000 if "step limit" in str(exc) else 0
     per_step = (time.perf_counter() - t1) / max(steps, 1)
+    cpu_per_step = (time.process_time() - c1) / max(steps, 1)
     return {"cells": n_cells, "eval_us": 1e6 * t_eval, "step_us": 1e6 * per_step,
-            "fire_steps": steps}
+            "step_cpu_us": 1e6 * cpu_per_step, "fire_steps": steps}
 
 
 def main(argv):
@@ -94,7 +96,7 @@ def main(argv):
         s = scaling(n)
         print(f"{s['cells']:>4} cells: force evaluation {s['eval_us']:.1f} us, FIRE step "
               f"{s['step_us']:.1f} us ({s['step_us'] / s['cells']:.2f} us per cell, "
-              f"{s['fire_steps']} steps timed)")
+              f"{s['fire_steps']} steps timed; cpu {s['step_cpu_us']:.1f} us per step)")
 
 
 if __name__ == "__main__":

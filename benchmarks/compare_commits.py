@@ -11,12 +11,14 @@ inherit it).
 A figure is either the run's wall-clock time (default) or every number that a
 regular expression with one group captures in the benchmark's output
 (``--metric``), one figure per match. Prints the median of each figure for
-each revision and the ratio new / old.
+each revision and the ratio new / old, and the same for the smallest value. On a
+shared machine prefer the CPU-time figures that the benchmarks print.
 
-    python benchmarks/compare_commits.py 8ccc04c HEAD --metric "([0-9.]+) trials/s" -- \\
+    python benchmarks/compare_commits.py 8ccc04c HEAD --same-script \\
+        --metric "([0-9.]+) trials per cpu-s" -- \\
         benchmarks/bench_enumerate.py --trials 5000 --particles 7 --workers 1
-    python benchmarks/compare_commits.py 8ccc04c HEAD --metric "FIRE step ([0-9.]+) us" \\
-        --same-script -- benchmarks/bench_ring.py --scaling-only
+    python benchmarks/compare_commits.py 8ccc04c HEAD --same-script \\
+        --metric "cpu ([0-9.]+) us per step" -- benchmarks/bench_ring.py --scaling-only
 """
 
 from __future__ import annotations
@@ -119,8 +121,11 @@ def main(argv: list[str] | None = None) -> None:
         for j in range(n):
             old = statistics.median(v[j] for v in figures["old"])
             new = statistics.median(v[j] for v in figures["new"])
+            best_old = min(v[j] for v in figures["old"])
+            best_new = min(v[j] for v in figures["new"])
             print(f"  figure {j + 1} ({label}): old {old:.6g}  new {new:.6g}  "
-                  f"new/old {new / old:.4f}")
+                  f"new/old {new / old:.4f}   (smallest: old {best_old:.6g}  "
+                  f"new {best_new:.6g}  new/old {best_new / best_old:.4f})")
     finally:
         if not args.workdir:
             for tree in trees.values():

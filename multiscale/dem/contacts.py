@@ -21,6 +21,7 @@ from numba import njit
 
 from multiscale._validate import finite_number, nonnegative_length
 from multiscale.dem.potentials import (
+    add_wall_force,
     disk_wall,
     repulsive_energy,
     repulsive_force,
@@ -186,13 +187,7 @@ def accumulate(pos, radii, nodes, segments, half_thickness, pp, pw, eps_pp, eps_
         energy += repulsive_energy(overlap, eps_pb, alpha)
         if dist > 0.0:
             f = repulsive_force(overlap, eps_pb, radii[j], alpha) / dist
-            fx, fy = f * dx, f * dy
-            f_disk[j, 0] += fx
-            f_disk[j, 1] += fy
-            f_node[a, 0] -= (1.0 - s) * fx
-            f_node[a, 1] -= (1.0 - s) * fy
-            f_node[b, 0] -= s * fx
-            f_node[b, 1] -= s * fy
+            add_wall_force(f_disk, j, f_node, a, b, s, f * dx, f * dy)
     return energy
 
 

@@ -28,6 +28,7 @@ from numba import njit
 
 __all__ = [
     "closest_point_on_segment",
+    "add_wall_force",
     "disk_wall",
     "point_wall",
     "repulsive_contact",
@@ -125,3 +126,20 @@ def disk_wall(pos, j, nodes, segments, w, half_thickness):
     s, dx, dy, dist, gap = point_wall(pos[j, 0], pos[j, 1], nodes[a, 0], nodes[a, 1],
                                       nodes[b, 0], nodes[b, 1], half_thickness)
     return a, b, s, dx, dy, dist, gap
+
+
+@njit(cache=True, inline="always")
+def add_wall_force(f_disk, j, f_node, a, b, s, fx, fy):
+    """Add the force ``(fx, fy)`` of wall segment a-b on disk j, and its reaction on the nodes.
+
+    The disk presses on the closest point ``c = a + s (b - a)``: node ``a`` takes
+    ``(1 - s)`` and node ``b`` takes ``s`` of the reaction, exactly minus the
+    gradient of the contact's energy with respect to the nodes. ``f_disk`` and
+    ``f_node`` may be one array (the ring's).
+    """
+    f_disk[j, 0] += fx
+    f_disk[j, 1] += fy
+    f_node[a, 0] -= (1.0 - s) * fx
+    f_node[a, 1] -= (1.0 - s) * fy
+    f_node[b, 0] -= s * fx
+    f_node[b, 1] -= s * fy

@@ -30,6 +30,7 @@ from numba import njit
 
 from multiscale.dem.fire import fire_loop
 from multiscale.dem.potentials import (
+    add_wall_force,
     closest_point_on_segment,
     disk_wall,
     point_wall,
@@ -170,13 +171,7 @@ def ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
         parts[CONTACT] += e
         if dist > 0.0:
             g /= dist
-            fx, fy = g * dx, g * dy
-            f[j, 0] += fx
-            f[j, 1] += fy
-            f[a, 0] -= (1.0 - s) * fx
-            f[a, 1] -= (1.0 - s) * fy
-            f[b, 0] -= s * fx
-            f[b, 1] -= s * fy
+            add_wall_force(f, j, f, a, b, s, g * dx, g * dy)
     # hydrostatic pressure: P h A_out
     m_out = outer.shape[0]
     if p_h != 0.0:

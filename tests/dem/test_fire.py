@@ -160,3 +160,34 @@ def test_compiled_drivers_are_cached_on_disk_for_the_next_process():
     counts = np.array(out, dtype=int).reshape(3, 2)
     assert np.all(counts[:, 0] >= 1), counts
     assert np.all(counts[:, 1] == 0), counts
+
+
+def test_the_compiled_loop_run_in_chunks_is_the_loop_run_at_once():
+    """The FireScalars record carries the whole FIRE state between calls (the ring
+    model relaxes in chunks and checks the state in between)."""
+    from multiscale.dem.contacts import disk_system, prepare_system
+    from multiscale.dem.fire import CONVERGED, MAX_STEPS
+    from multiscale.dem.relax import relax_kernel
+
+    walls, radii, start = _triangle_system()
+    pot = Potential(alpha=2.5)
+    pos, radii, walls, pp, pw = prepare_system(start, radii, walls, None, None)
+    system = disk_system(radii, walls, pot, pp, pw)
+    params = FireParams()
+    dt = params.dt * natural_time_step(radii, pot)
+
+    def run(chunk):
+        x, v, f = pos.copy(), np.zeros_like(pos), np.zeros_like(pos)
+        scalars, steps = params.initial_scalars(dt), 0
+        while True:
+            r = relax_kernel(system, x, v, f, scalars, params.kernel_params(), 1e-12, chunk)
+            scalars, steps = r.scalars, steps + r.n_steps
+            if r.status != MAX_STEPS:
+                assert r.status == CONVERGED
+                return x, f, steps, scalars
+
+    x1, f1, n1, s1 = run(10**6)
+    x7, f7, n7, s7 = run(7)
+    assert n1 == n7 == s1.n_steps == s7.n_steps > 7
+    assert np.array_equal(x1, x7) and np.array_equal(f1, f7)
+    assert s1 == s7
