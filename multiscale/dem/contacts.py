@@ -154,11 +154,13 @@ class DiskSystem(NamedTuple):
 
 # --------------------------------------------------------------------- kernels
 @njit(cache=True)
-def accumulate(pos, radii, nodes, segments, half_thickness, pp, pw, eps_pp, eps_pb, alpha,
-               f_disk, f_node):
+def accumulate(pos, f_disk, radii, nodes, segments, half_thickness, pp, pw, eps_pp, eps_pb,
+               alpha, f_node):
     """Add the forces of all candidate contacts to ``f_disk``/``f_node``; return the energy.
 
-    ``f_disk`` (n, 2) and ``f_node`` (m, 2) are added to, not cleared.
+    ``f_disk`` (n, 2) and ``f_node`` (m, 2) are added to, not cleared. After
+    ``pos, f_disk`` come the fields of a :class:`DiskSystem`, in order: this is
+    the system's forces in :func:`multiscale.dem.fire.fire_loop`.
     """
     energy = 0.0
     for c in range(pp.shape[0]):
@@ -189,19 +191,6 @@ def accumulate(pos, radii, nodes, segments, half_thickness, pp, pw, eps_pp, eps_
             f = repulsive_force(overlap, eps_pb, radii[j], alpha) / dist
             add_wall_force(f_disk, j, f_node, a, b, s, f * dx, f * dy)
     return energy
-
-
-@njit(cache=True)
-def disk_forces(system, pos, f):
-    """Energy of the :class:`DiskSystem` at ``pos``; the forces on the disks into ``f``.
-
-    ``f`` (n, 2) is overwritten; the signature of a system's forces in
-    :func:`multiscale.dem.fire.fire_loop`.
-    """
-    f[:] = 0.0
-    s = system
-    return accumulate(pos, s.radii, s.nodes, s.segments, s.half_thickness, s.pp, s.pw,
-                      s.eps_pp, s.eps_pb, s.alpha, f, s.node_forces)
 
 
 @njit(cache=True)
@@ -318,8 +307,8 @@ def energy_and_forces(positions, radii, walls: Walls | None, potential: Potentia
     positions, radii, walls, pp, pw = prepare_system(positions, radii, walls, pp_pairs, pw_pairs)
     f_disk = np.zeros_like(positions)
     f_node = np.zeros_like(walls.nodes)
-    u = accumulate(positions, radii, walls.nodes, walls.segments, 0.5 * walls.thickness, pp, pw,
-                   potential.eps_pp, potential.eps_pb, potential.alpha, f_disk, f_node)
+    u = accumulate(positions, f_disk, radii, walls.nodes, walls.segments, 0.5 * walls.thickness,
+                   pp, pw, potential.eps_pp, potential.eps_pb, potential.alpha, f_node)
     return EnergyForces(float(u), f_disk, f_node)
 
 

@@ -17,7 +17,7 @@ The algorithm is written once, as compiled code:
   record, the frozen :class:`FireParams` as numba reads it;
 - :func:`fire_loop` is the loop (forces, convergence test on the largest force,
   step) over any system: a typed record of fixed arrays and a compiled function
-  ``forces(system, x, f) -> energy``. It is inlined into one small cached driver
+  ``forces(x, f, *system) -> energy``. It is inlined into one small cached driver
   per system (:func:`multiscale.dem.relax.relax_kernel` for disks among walls,
   used by the jamming too; :func:`multiscale.ring._kernels.ring_fire` for the
   ring), so each driver is compiled once and read from numba's cache afterwards.
@@ -38,6 +38,7 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from numba.extending import intrinsic
 
 from multiscale._validate import finite_number, integer_at_least
 from multiscale.errors import ParameterError
@@ -266,6 +267,26 @@ def max_force(f):
     return np.sqrt(best)
 
 
+@intrinsic
+def _call_forces(typingctx, forces, x, f, system):
+    """``forces(x, f, *system)`` in compiled code, the system's fields passed as borrowed.
+
+    Taking an array out of a tuple costs numba a reference-count increment and
+    decrement (atomic, ~5 % of a FIRE step of seven disks); spreading the record
+    into the call in LLVM costs nothing, as if the fields were the caller's own
+    arguments.
+    """
+    sig = typingctx.resolve_function_type(forces, (x, f) + tuple(system.types), {})
+    if sig is None:
+        return None
+
+    def codegen(context, builder, signature, args):
+        fields = [builder.extract_value(args[3], i) for i in range(len(system.types))]
+        return context.get_function(forces, sig)(builder, [args[1], args[2]] + fields)
+
+    return sig.return_type(forces, x, f, system), codegen
+
+
 @njit(inline="always")
 def fire_loop(forces, system, x, v, f, scalars, params, force_tolerance, max_steps):
     """FIRE 2.0 on ``x`` in place until the largest force is below ``force_tolerance``.
@@ -273,10 +294,10 @@ def fire_loop(forces, system, x, v, f, scalars, params, force_tolerance, max_ste
     Parameters
     ----------
     forces : compiled function
-        ``forces(system, x, f) -> energy``: the energy at ``x``, the forces
-        (minus its gradient) written into ``f`` (overwritten).
-    system : typed record
-        The fixed arrays and constants that ``forces`` reads.
+        ``forces(x, f, *system) -> energy``: the energy at ``x``; the forces
+        (minus its gradient) added to ``f``, which the loop zeroes first.
+    system : typed record (a NamedTuple)
+        The fixed arrays and constants that ``forces`` reads, in its order.
     x, v, f : C-contiguous float arrays of one shape
         Positions and velocities (updated in place) and the forces' buffer
         (the forces at the final ``x`` on return).
@@ -299,13 +320,14 @@ def fire_loop(forces, system, x, v, f, scalars, params, force_tolerance, max_ste
 
         @njit(cache=True)
         def relax_kernel(system, x, v, f, scalars, params, force_tolerance, max_steps):
-            return fire_loop(disk_forces, system, x, v, f, scalars, params,
+            return fire_loop(accumulate, system, x, v, f, scalars, params,
                              force_tolerance, max_steps)
 
     A compiled function passed at run time cannot be cached by numba; inlined, it
     is an ordinary call of the driver's module.
     """
-    energy = forces(system, x, f)
+    f[:] = 0.0
+    energy = _call_forces(forces, x, f, system)
     status = MAX_STEPS
     done = 0
     while True:
@@ -320,7 +342,8 @@ def fire_loop(forces, system, x, v, f, scalars, params, force_tolerance, max_ste
             status = STUCK
             break
         done += 1
-        energy = forces(system, x, f)
+        f[:] = 0.0
+        energy = _call_forces(forces, x, f, system)
     return FireRun(energy, done, status, fmax, scalars)
 
 

@@ -104,8 +104,8 @@ def newton_polish(pos, radii, nodes, segments, half_thickness, pp, pw, alpha, ft
     flat = np.empty(2 * n)
     for it in range(max_iter):
         forces[:] = 0.0
-        accumulate(pos, radii, nodes, segments, half_thickness, pp, pw, 1.0, 1.0, alpha,
-                   forces, f_node)
+        accumulate(pos, forces, radii, nodes, segments, half_thickness, pp, pw, 1.0, 1.0, alpha,
+                   f_node)
         fmax = max_force(forces)
         if fmax < ftol:
             return True, it
@@ -138,6 +138,6 @@ def newton_polish(pos, radii, nodes, segments, half_thickness, pp, pw, alpha, ft
             if now[c] != network[c]:
                 return False, it + 1
     forces[:] = 0.0
-    accumulate(pos, radii, nodes, segments, half_thickness, pp, pw, 1.0, 1.0, alpha, forces,
-               f_node)
+    accumulate(pos, forces, radii, nodes, segments, half_thickness, pp, pw, 1.0, 1.0, alpha,
+                   f_node)
     return max_force(forces) < ftol, max_iter

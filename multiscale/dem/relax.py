@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from multiscale._validate import finite_number, integer_at_least
-from multiscale.dem.contacts import Potential, Walls, disk_forces, disk_system, prepare_system
+from multiscale.dem.contacts import Potential, Walls, accumulate, disk_system, prepare_system
 from multiscale.dem.fire import STATUS_NAMES, FireParams, MinimizeResult, fire_loop
 from multiscale.errors import ParameterError
 
@@ -27,7 +27,7 @@ def relax_kernel(system, pos, v, forces, scalars, params, force_tolerance, max_s
 
     See :func:`multiscale.dem.fire.fire_loop` for the arguments.
     """
-    return fire_loop(disk_forces, system, pos, v, forces, scalars, params, force_tolerance,
+    return fire_loop(accumulate, system, pos, v, forces, scalars, params, force_tolerance,
                      max_steps)
 
 

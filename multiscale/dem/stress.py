@@ -29,7 +29,8 @@ import numpy as np
 from numba import njit
 
 from multiscale._validate import positive_length
-from multiscale.dem.contacts import Contacts, pair_terms
+from multiscale.dem.contacts import Contacts
+from multiscale.dem.potentials import disk_wall, repulsive_force
 
 __all__ = ["Stress", "virial_pressure", "virial_stress"]
 
@@ -88,16 +89,22 @@ def virial_pressure(pos, system, area):
 
     ``(1 / 2A) sum_c |f_c| |r_c|`` over the disk pairs then the disk-wall pairs
     (``r`` the centre distance, or the gap from the wall's face); units of the
-    system's ``eps / length^2``.
+    system's ``eps / length^2``. No allocation: the jamming protocol calls it
+    after every relaxation.
     """
     s = system
-    pp_out, pw_out = pair_terms(pos, s.radii, s.nodes, s.segments, s.half_thickness, s.pp,
-                                s.pw, s.eps_pp, s.eps_pb, s.alpha)
     total = 0.0
-    for c in range(pp_out.shape[0]):
-        if pp_out[c, 0] > 0.0:
-            total += pp_out[c, 1] * pp_out[c, 4]
-    for c in range(pw_out.shape[0]):
-        if pw_out[c, 0] > 0.0:
-            total += pw_out[c, 1] * pw_out[c, 4]
+    for c in range(s.pp.shape[0]):
+        j, k = s.pp[c, 0], s.pp[c, 1]
+        dx = pos[j, 0] - pos[k, 0]
+        dy = pos[j, 1] - pos[k, 1]
+        sigma = s.radii[j] + s.radii[k]
+        r = np.sqrt(dx * dx + dy * dy)
+        if r < sigma:
+            total += repulsive_force(1.0 - r / sigma, s.eps_pp, sigma, s.alpha) * r
+    for c in range(s.pw.shape[0]):
+        j = s.pw[c, 0]
+        gap = disk_wall(pos, j, s.nodes, s.segments, s.pw[c, 1], s.half_thickness)[6]
+        if gap < s.radii[j]:
+            total += repulsive_force(1.0 - gap / s.radii[j], s.eps_pb, s.radii[j], s.alpha) * gap
     return 0.5 * total / area

@@ -74,11 +74,13 @@ def convex_hull(points):
 
 
 @njit(cache=True)
-def ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
+def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
                        radii, half_t, pp, eps_pp, pw, eps_pw, alpha,
-                       outer, p_h, tension, load_nodes, load_forces, load_ref, free,
-                       f, parts):
-    """Energy of the ring at ``x``; forces into ``f`` (overwritten), parts into ``parts``.
+                       outer, p_h, tension, load_nodes, load_forces, load_ref, free, parts):
+    """Energy of the ring at ``x``; forces added to ``f`` (give zeros), parts into ``parts``.
+
+    After ``x, f`` come the fields of a :class:`RingSystem`, in order: this is the
+    ring's forces in :func:`multiscale.dem.fire.fire_loop`.
 
     Parameters
     ----------
@@ -92,7 +94,6 @@ def ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
     load_nodes : (K,) int, load_forces : (K, 2), load_ref : (K, 2) dead forces
     free : (n_nodes + n_disks,) float, 1 for a free row, 0 for a fixed one
     """
-    f[:, :] = 0.0
     parts[:] = 0.0
     # bonds
     for b in range(bonds.shape[0]):
@@ -221,8 +222,8 @@ def ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
 
 
 class RingSystem(NamedTuple):
-    """The fixed arguments of :func:`ring_energy_forces` (in its order) and the
-    buffer ``parts`` (6,) that receives the energy's parts."""
+    """The arguments of :func:`ring_energy_forces` after ``x, f``, in its order: the
+    fixed arrays and the buffer ``parts`` (6,) that receives the energy's parts."""
 
     n_nodes: int
     bonds: np.ndarray
@@ -249,23 +250,13 @@ class RingSystem(NamedTuple):
 
 
 @njit(cache=True)
-def ring_forces(system, x, f):
-    """Energy of the :class:`RingSystem` at ``x``; forces into ``f``, parts into its ``parts``."""
-    s = system
-    return ring_energy_forces(x, s.n_nodes, s.bonds, s.rest, s.k_bond, s.joints, s.theta0,
-                              s.k_theta, s.radii, s.half_t, s.pp, s.eps_pp, s.pw, s.eps_pw,
-                              s.alpha, s.outer, s.p_h, s.tension, s.load_nodes, s.load_forces,
-                              s.load_ref, s.free, f, s.parts)
-
-
-@njit(cache=True)
 def ring_fire(system, x, v, f, scalars, params, force_tolerance, max_steps):
     """FIRE 2.0 on all degrees of freedom of the ring, in place; a FireRun.
 
     The shared loop (:func:`multiscale.dem.fire.fire_loop`): ``v`` and
     ``scalars`` carry the state between calls, so a driver can run in chunks.
     """
-    return fire_loop(ring_forces, system, x, v, f, scalars, params, force_tolerance,
+    return fire_loop(ring_energy_forces, system, x, v, f, scalars, params, force_tolerance,
                      max_steps)
 
 

@@ -484,7 +484,7 @@ class RingModel:
         x = np.ascontiguousarray(x, dtype=float).reshape(-1, 2)
         f = np.zeros_like(x)
         parts = np.zeros(kern.N_PARTS)
-        u = kern.ring_energy_forces(x, *self._args(load), f, parts)
+        u = kern.ring_energy_forces(x, f, *self._args(load), parts)
         return float(u), parts, f
 
     def stiffness_matrix(self, x, load: KernelLoad = KernelLoad(), step_mm: float = 1e-6,
