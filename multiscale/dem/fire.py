@@ -37,7 +37,7 @@ from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import njit, types
 from numba.extending import intrinsic
 
 from multiscale._validate import finite_number, integer_at_least
@@ -276,6 +276,8 @@ def _call_forces(typingctx, forces, x, f, system):
     into the call in LLVM costs nothing, as if the fields were the caller's own
     arguments.
     """
+    if not isinstance(system, types.BaseTuple):
+        return None
     sig = typingctx.resolve_function_type(forces, (x, f) + tuple(system.types), {})
     if sig is None:
         return None
@@ -324,7 +326,9 @@ def fire_loop(forces, system, x, v, f, scalars, params, force_tolerance, max_ste
                              force_tolerance, max_steps)
 
     A compiled function passed at run time cannot be cached by numba; inlined, it
-    is an ordinary call of the driver's module.
+    is an ordinary call of the driver's module. numba checks a cached driver
+    against its own source file only: after editing this loop or
+    :func:`fire_update`, delete the drivers' ``__pycache__`` entries.
     """
     f[:] = 0.0
     energy = _call_forces(forces, x, f, system)

@@ -88,3 +88,20 @@ def test_mean_stress_theorem_on_a_relaxed_packing():
     boundary = np.einsum("ca,cb->ab", on_wall, c.pw_points) / cell.free_area
     assert st.pressure > 0
     np.testing.assert_allclose(st.tensor, boundary, atol=1e-10 * abs(st.pressure) + 1e-14)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_compiled_pressure_is_the_trace_of_the_virial_tensor(seed):
+    """virial_pressure (the jamming's) sums |f||r|; the tensor's half trace sums
+    f_a r_a: for central forces they agree to round-off."""
+    from multiscale.dem.contacts import disk_system, prepare_system
+    from multiscale.dem.stress import virial_pressure
+
+    pos, radii, walls = random_system(seed)
+    pot = Potential(eps_pp=1.3, eps_pb=0.6, alpha=2.5)
+    area = 30.0
+    st = virial_stress(contacts(pos, radii, walls, pot), area)
+    assert st.pressure > 0.0
+    p, r, w, pp, pw = prepare_system(pos, radii, walls, None, None)
+    assert virial_pressure(p, disk_system(r, w, pot, pp, pw), area) == pytest.approx(
+        st.pressure, rel=1e-13)
