@@ -14,12 +14,14 @@ energy with respect to the nodes.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from multiscale._validate import finite_number, nonnegative_length
 from multiscale.dem.potentials import (
+    add_wall_force,
     disk_wall,
     repulsive_energy,
     repulsive_force,
@@ -28,6 +30,7 @@ from multiscale.errors import ParameterError
 
 __all__ = [
     "Contacts",
+    "DiskSystem",
     "Potential",
     "Walls",
     "all_pairs",
@@ -118,13 +121,46 @@ def disk_wall_pairs(n_disks: int, n_segments: int) -> np.ndarray:
     return np.stack([d.ravel(), s.ravel()], axis=1).astype(np.int64)
 
 
+class DiskSystem(NamedTuple):
+    """Disks among fixed walls as the compiled kernels read them (see :func:`disk_system`).
+
+    Attributes
+    ----------
+    radii : (n,) float array
+    nodes : (m, 2) float array
+        Wall nodes (fixed).
+    segments : (S, 2) int array
+    half_thickness : float
+        Half the wall thickness.
+    pp, pw : (P, 2), (Q, 2) int arrays
+        Candidate disk pairs and (disk, segment) pairs.
+    eps_pp, eps_pb, alpha : float
+        The contact law (:class:`Potential`).
+    node_forces : (m, 2) float array
+        Scratch for the reactions on the wall nodes, which a relaxation does not read.
+    """
+
+    radii: np.ndarray
+    nodes: np.ndarray
+    segments: np.ndarray
+    half_thickness: float
+    pp: np.ndarray
+    pw: np.ndarray
+    eps_pp: float
+    eps_pb: float
+    alpha: float
+    node_forces: np.ndarray
+
+
 # --------------------------------------------------------------------- kernels
 @njit(cache=True)
-def accumulate(pos, radii, nodes, segments, half_thickness, pp, pw, eps_pp, eps_pb, alpha,
-               f_disk, f_node):
+def accumulate(pos, f_disk, radii, nodes, segments, half_thickness, pp, pw, eps_pp, eps_pb,
+               alpha, f_node):
     """Add the forces of all candidate contacts to ``f_disk``/``f_node``; return the energy.
 
-    ``f_disk`` (n, 2) and ``f_node`` (m, 2) are added to, not cleared.
+    ``f_disk`` (n, 2) and ``f_node`` (m, 2) are added to, not cleared. After
+    ``pos, f_disk`` come the fields of a :class:`DiskSystem`, in order: this is
+    the system's forces in :func:`multiscale.dem.fire.fire_loop`.
     """
     energy = 0.0
     for c in range(pp.shape[0]):
@@ -153,18 +189,27 @@ def accumulate(pos, radii, nodes, segments, half_thickness, pp, pw, eps_pp, eps_
         energy += repulsive_energy(overlap, eps_pb, alpha)
         if dist > 0.0:
             f = repulsive_force(overlap, eps_pb, radii[j], alpha) / dist
-            fx, fy = f * dx, f * dy
-            f_disk[j, 0] += fx
-            f_disk[j, 1] += fy
-            f_node[a, 0] -= (1.0 - s) * fx
-            f_node[a, 1] -= (1.0 - s) * fy
-            f_node[b, 0] -= s * fx
-            f_node[b, 1] -= s * fy
+            add_wall_force(f_disk, j, f_node, a, b, s, f * dx, f * dy)
     return energy
 
 
 @njit(cache=True)
-def _pair_terms(pos, radii, nodes, segments, half_thickness, pp, pw, eps_pp, eps_pb, alpha):
+def overlap_mask(pos, radii, nodes, segments, half_thickness, pp, pw):
+    """Which candidate pairs overlap: ``(P + Q,)`` bools, disk pairs first."""
+    mask = np.zeros(pp.shape[0] + pw.shape[0], dtype=np.bool_)
+    for c in range(pp.shape[0]):
+        j, k = pp[c, 0], pp[c, 1]
+        d2 = (pos[j, 0] - pos[k, 0]) ** 2 + (pos[j, 1] - pos[k, 1]) ** 2
+        mask[c] = d2 < (radii[j] + radii[k]) ** 2
+    for c in range(pw.shape[0]):
+        gap = disk_wall(pos, pw[c, 0], nodes, segments, pw[c, 1], half_thickness)[6]
+        j = pw[c, 0]
+        mask[pp.shape[0] + c] = gap < radii[j]
+    return mask
+
+
+@njit(cache=True)
+def pair_terms(pos, radii, nodes, segments, half_thickness, pp, pw, eps_pp, eps_pb, alpha):
     """Per-candidate overlap, force magnitude, unit normal, arm and segment parameter."""
     n_pp, n_pw = pp.shape[0], pw.shape[0]
     pp_out = np.zeros((n_pp, 6))  # overlap, force, nx, ny, r, energy
@@ -220,6 +265,13 @@ def prepare_system(positions, radii, walls, pp_pairs, pw_pairs):
     return positions, radii, walls, pp_pairs, pw_pairs
 
 
+def disk_system(radii, walls: Walls, potential: Potential, pp_pairs, pw_pairs) -> DiskSystem:
+    """The :class:`DiskSystem` of arrays from :func:`prepare_system`."""
+    return DiskSystem(radii, walls.nodes, walls.segments, 0.5 * walls.thickness, pp_pairs,
+                      pw_pairs, potential.eps_pp, potential.eps_pb, potential.alpha,
+                      np.zeros_like(walls.nodes))
+
+
 @dataclass(frozen=True, eq=False)
 class EnergyForces:
     """Energy and forces of a configuration.
@@ -255,8 +307,8 @@ def energy_and_forces(positions, radii, walls: Walls | None, potential: Potentia
     positions, radii, walls, pp, pw = prepare_system(positions, radii, walls, pp_pairs, pw_pairs)
     f_disk = np.zeros_like(positions)
     f_node = np.zeros_like(walls.nodes)
-    u = accumulate(positions, radii, walls.nodes, walls.segments, 0.5 * walls.thickness, pp, pw,
-                   potential.eps_pp, potential.eps_pb, potential.alpha, f_disk, f_node)
+    u = accumulate(positions, f_disk, radii, walls.nodes, walls.segments, 0.5 * walls.thickness,
+                   pp, pw, potential.eps_pp, potential.eps_pb, potential.alpha, f_node)
     return EnergyForces(float(u), f_disk, f_node)
 
 
@@ -316,7 +368,7 @@ def contacts(positions, radii, walls: Walls | None, potential: Potential,
              pp_pairs=None, pw_pairs=None) -> Contacts:
     """List the overlapping pairs with their overlaps, forces and geometry."""
     positions, radii, walls, pp, pw = prepare_system(positions, radii, walls, pp_pairs, pw_pairs)
-    pp_out, pw_out = _pair_terms(positions, radii, walls.nodes, walls.segments,
+    pp_out, pw_out = pair_terms(positions, radii, walls.nodes, walls.segments,
                                  0.5 * walls.thickness, pp, pw, potential.eps_pp,
                                  potential.eps_pb, potential.alpha)
     on_pp = pp_out[:, 0] > 0.0

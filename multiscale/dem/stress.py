@@ -14,6 +14,10 @@ positive pressure :math:`P = (\Sigma_{xx} + \Sigma_{yy})/2`; the shear stress is
 in pure shear. Units: force x length / area (eps/sigma^2 in reduced units, N/mm
 in the ring model, where dividing by the height gives MPa).
 
+For central forces :math:`f_c \parallel r_c`, so the trace needs no tensor:
+:math:`P = \frac{1}{2A}\sum_c |f_c|\,|r_c|` (:func:`virial_pressure`, the
+compiled form that the jamming protocol reads after every relaxation).
+
 Pashine et al., Extreme Mech. Lett. 63, 102055 (2023), eqs. 3-4.
 """
 
@@ -22,11 +26,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from multiscale._validate import positive_length
 from multiscale.dem.contacts import Contacts
+from multiscale.dem.potentials import disk_wall, repulsive_force
 
-__all__ = ["Stress", "virial_stress"]
+__all__ = ["Stress", "virial_pressure", "virial_stress"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,3 +81,30 @@ def virial_stress(contacts: Contacts, area: float) -> Stress:
     pp = np.einsum("ca,cb->ab", f_pp, r_pp) / area
     pw = np.einsum("ca,cb->ab", f_pw, r_pw) / area
     return Stress(pp, pw)
+
+
+@njit(cache=True)
+def virial_pressure(pos, system, area):
+    """P = (Sigma_xx + Sigma_yy) / 2 of the disks of ``system`` (a DiskSystem) at ``pos``.
+
+    ``(1 / 2A) sum_c |f_c| |r_c|`` over the disk pairs then the disk-wall pairs
+    (``r`` the centre distance, or the gap from the wall's face); units of the
+    system's ``eps / length^2``. No allocation: the jamming protocol calls it
+    after every relaxation.
+    """
+    s = system
+    total = 0.0
+    for c in range(s.pp.shape[0]):
+        j, k = s.pp[c, 0], s.pp[c, 1]
+        dx = pos[j, 0] - pos[k, 0]
+        dy = pos[j, 1] - pos[k, 1]
+        sigma = s.radii[j] + s.radii[k]
+        r = np.sqrt(dx * dx + dy * dy)
+        if r < sigma:
+            total += repulsive_force(1.0 - r / sigma, s.eps_pp, sigma, s.alpha) * r
+    for c in range(s.pw.shape[0]):
+        j = s.pw[c, 0]
+        gap = disk_wall(pos, j, s.nodes, s.segments, s.pw[c, 1], s.half_thickness)[6]
+        if gap < s.radii[j]:
+            total += repulsive_force(1.0 - gap / s.radii[j], s.eps_pb, s.radii[j], s.alpha) * gap
+    return 0.5 * total / area

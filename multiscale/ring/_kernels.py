@@ -16,20 +16,25 @@ scales, hydrostatic pressure, cord, dead shear forces). The corner angle is
 :math:`a = x_p - x_i`, :math:`b = x_q - x_i`, well defined for any angle;
 :math:`\theta - \theta^0` is wrapped to :math:`(-\pi, \pi]`.
 
-The kernels are private: :mod:`multiscale.ring.model` binds the fixed arrays.
+The kernels are private: :mod:`multiscale.ring.model` binds the fixed arrays
+(a :class:`RingSystem`); :func:`ring_fire` is the shared FIRE 2.0 loop
+(:func:`multiscale.dem.fire.fire_loop`) on it.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
-from multiscale.dem.fire import fire_update
+from multiscale.dem.fire import fire_loop
 from multiscale.dem.potentials import (
+    add_wall_force,
     closest_point_on_segment,
     disk_wall,
-    repulsive_energy,
-    repulsive_force,
+    point_wall,
+    repulsive_contact,
 )
 
 # indices of the energy parts
@@ -68,20 +73,14 @@ def convex_hull(points):
     return hull[: k - 1].copy()
 
 
-@njit(cache=True, inline="always")
-def _contact(xi, eps, length, alpha):
-    """``(energy, force)`` of one contact; alpha = 2 without a power (the hot path)."""
-    if alpha == 2.0:
-        return 0.5 * eps * xi * xi, eps / length * xi
-    return repulsive_energy(xi, eps, alpha), repulsive_force(xi, eps, length, alpha)
-
-
 @njit(cache=True)
-def ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
+def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
                        radii, half_t, pp, eps_pp, pw, eps_pw, alpha,
-                       outer, p_h, tension, load_nodes, load_forces, load_ref, free,
-                       f, parts):
-    """Energy of the ring at ``x``; forces into ``f`` (overwritten), parts into ``parts``.
+                       outer, p_h, tension, load_nodes, load_forces, load_ref, free, parts):
+    """Energy of the ring at ``x``; forces added to ``f`` (give zeros), parts into ``parts``.
+
+    After ``x, f`` come the fields of a :class:`RingSystem`, in order: this is the
+    ring's forces in :func:`multiscale.dem.fire.fire_loop`.
 
     Parameters
     ----------
@@ -95,7 +94,6 @@ def ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
     load_nodes : (K,) int, load_forces : (K, 2), load_ref : (K, 2) dead forces
     free : (n_nodes + n_disks,) float, 1 for a free row, 0 for a fixed one
     """
-    f[:, :] = 0.0
     parts[:] = 0.0
     # bonds
     for b in range(bonds.shape[0]):
@@ -153,7 +151,7 @@ def ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
             continue
         r = np.sqrt(r2)
         xi = 1.0 - r / sigma
-        e, g = _contact(xi, eps_pp[c], sigma, alpha)
+        e, g = repulsive_contact(xi, eps_pp[c], sigma, alpha)
         parts[CONTACT] += e
         if r > 0.0:
             g /= r
@@ -170,17 +168,11 @@ def ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
         if gap >= radii[d_]:
             continue
         xi = 1.0 - gap / radii[d_]
-        e, g = _contact(xi, eps_pw[c], radii[d_], alpha)
+        e, g = repulsive_contact(xi, eps_pw[c], radii[d_], alpha)
         parts[CONTACT] += e
         if dist > 0.0:
             g /= dist
-            fx, fy = g * dx, g * dy
-            f[j, 0] += fx
-            f[j, 1] += fy
-            f[a, 0] -= (1.0 - s) * fx
-            f[a, 1] -= (1.0 - s) * fy
-            f[b, 0] -= s * fx
-            f[b, 1] -= s * fy
+            add_wall_force(f, j, f, a, b, s, g * dx, g * dy)
     # hydrostatic pressure: P h A_out
     m_out = outer.shape[0]
     if p_h != 0.0:
@@ -229,47 +221,43 @@ def ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
     return total
 
 
-@njit(cache=True)
-def _max_row_norm(f):
-    best = 0.0
-    for i in range(f.shape[0]):
-        s = f[i, 0] * f[i, 0] + f[i, 1] * f[i, 1]
-        if s > best:
-            best = s
-    return np.sqrt(best)
+class RingSystem(NamedTuple):
+    """The arguments of :func:`ring_energy_forces` after ``x, f``, in its order: the
+    fixed arrays and the buffer ``parts`` (6,) that receives the energy's parts."""
+
+    n_nodes: int
+    bonds: np.ndarray
+    rest: np.ndarray
+    k_bond: np.ndarray
+    joints: np.ndarray
+    theta0: np.ndarray
+    k_theta: float
+    radii: np.ndarray
+    half_t: float
+    pp: np.ndarray
+    eps_pp: np.ndarray
+    pw: np.ndarray
+    eps_pw: np.ndarray
+    alpha: float
+    outer: np.ndarray
+    p_h: float
+    tension: float
+    load_nodes: np.ndarray
+    load_forces: np.ndarray
+    load_ref: np.ndarray
+    free: np.ndarray
+    parts: np.ndarray
 
 
 @njit(cache=True)
-def ring_fire(x, v, scalars, counters, fire_params, tol, max_steps,
-              n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
-              radii, half_t, pp, eps_pp, pw, eps_pw, alpha,
-              outer, p_h, tension, load_nodes, load_forces, load_ref, free, f, parts):
-    """FIRE 2.0 on all degrees of freedom, in place, for up to ``max_steps`` steps.
+def ring_fire(system, x, v, f, scalars, params, force_tolerance, max_steps):
+    """FIRE 2.0 on all degrees of freedom of the ring, in place; a FireRun.
 
-    ``v``, ``scalars = [dt, alpha]`` and ``counters`` carry the FIRE state between
-    calls, so a driver can run in chunks. Returns ``(energy, steps, status, max_force)``
-    with status 0 converged, 1 step limit, 2 stuck.
+    The shared loop (:func:`multiscale.dem.fire.fire_loop`): ``v`` and
+    ``scalars`` carry the state between calls, so a driver can run in chunks.
     """
-    energy = ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
-                                radii, half_t, pp, eps_pp, pw, eps_pw, alpha, outer, p_h,
-                                tension, load_nodes, load_forces, load_ref, free, f, parts)
-    status = 1
-    done = 0
-    while True:
-        fmax = _max_row_norm(f)
-        if fmax < tol:
-            status = 0
-            break
-        if done >= max_steps:
-            break
-        if not fire_update(x, v, f, scalars, counters, fire_params):
-            status = 2
-            break
-        done += 1
-        energy = ring_energy_forces(x, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
-                                    radii, half_t, pp, eps_pp, pw, eps_pw, alpha, outer, p_h,
-                                    tension, load_nodes, load_forces, load_ref, free, f, parts)
-    return energy, done, status, _max_row_norm(f)
+    return fire_loop(ring_energy_forces, system, x, v, f, scalars, params, force_tolerance,
+                     max_steps)
 
 
 # ----------------------------------------------------------------- sanity checks
@@ -360,8 +348,7 @@ def escaped_disks(x, n_nodes, cell_loops, disk_cells, radii, half_t, max_overlap
                     winding += 1
             elif by <= py and cross < 0.0:
                 winding -= 1
-            s, cx, cy = closest_point_on_segment(px, py, ax, ay, bx, by)
-            gap = np.sqrt((px - cx) ** 2 + (py - cy) ** 2) - half_t
+            gap = point_wall(px, py, ax, ay, bx, by, half_t)[4]
             overlap = (radii[d] - gap) / radii[d]
             if overlap > worst:
                 worst = overlap

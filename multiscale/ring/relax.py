@@ -79,18 +79,17 @@ def relax(model: RingModel, x, load: KernelLoad = NO_LOAD,
     """
     tol = positive_length("force_tolerance_n", force_tolerance_n, ParameterError)
     x = np.ascontiguousarray(x, dtype=float).reshape(-1, 2).copy()
-    args = model._args(load)
     v = np.zeros_like(x)
     dt = fire.dt / math.sqrt(model.stiffest_rate())
-    scalars = np.array([dt, fire.alpha_start])
-    counters = np.zeros(3, dtype=np.int64)
-    params = fire.kernel_array(dt)
+    scalars = fire.initial_scalars(dt)
+    params = fire.kernel_params()
     f = np.zeros_like(x)
     parts = np.zeros(kern.N_PARTS)
+    system = kern.RingSystem(*model._args(load), parts)
     done = 0
     while True:
-        energy, n, status, fmax = kern.ring_fire(x, v, scalars, counters, params, tol,
-                                                 min(chunk, max_steps - done), *args, f, parts)
+        energy, n, status, fmax, scalars = kern.ring_fire(
+            system, x, v, f, scalars, params, tol, min(chunk, max_steps - done))
         done += int(n)
         model.check(x, where=where)
         if status == 0:
