@@ -68,6 +68,9 @@ def run_cli(argv: list[str]) -> str:
     return out.getvalue()
 
 
+_DROP = object()
+
+
 def _numeric(tree):
     """``tree`` with only its numbers, booleans and their containers."""
     if isinstance(tree, dict):
@@ -78,9 +81,6 @@ def _numeric(tree):
     if isinstance(tree, bool | int | float):
         return tree
     return _DROP
-
-
-_DROP = object()
 
 
 def golden_view(tree, drop=VOLATILE):
@@ -142,6 +142,11 @@ def collect_study(study_file: Path, out: Path) -> dict:
     return {"table": table, "csv": csv}
 
 
+def collect_data_study(argv: list[str], out: Path) -> dict:
+    """:func:`collect_study` of the study file ``data/ARGV[0]``."""
+    return collect_study(DATA / argv[0], out)
+
+
 # ------------------------------------------------------------------ the cases
 @dataclass(frozen=True)
 class Case:
@@ -156,8 +161,6 @@ class Case:
     def run(self, out: Path) -> dict:
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
-        if self.collect == "study":
-            return collect_study(DATA / self.argv[0], out)
         return _COLLECTORS[self.collect](list(self.argv), out)
 
     @property
@@ -166,7 +169,8 @@ class Case:
 
 
 _COLLECTORS = {"enumeration": collect_enumeration, "json": collect_json,
-               "ramp": collect_ramp, "calibration": collect_calibration}
+               "ramp": collect_ramp, "calibration": collect_calibration,
+               "study": collect_data_study}
 
 FEM_FORCES = "1,5,20,50"
 FEM_MESH = "0.005"

@@ -57,6 +57,13 @@ def _git(checkout: Path, *args) -> str:
                           capture_output=True, text=True).stdout.strip()
 
 
+def _shown(arg) -> str:
+    """A command-line argument as recorded: paths relative to this checkout."""
+    if isinstance(arg, Path) and REPO in arg.resolve().parents:
+        return str(arg.resolve().relative_to(REPO))
+    return str(arg)
+
+
 def _versions() -> dict:
     out = {"python": platform.python_version(), "machine": platform.machine(),
            "processor": platform.processor() or platform.machine()}
@@ -158,8 +165,8 @@ def main(argv=None) -> int:
             log.warning("case %s", case.name)
             result = case.run(work / case.name)
             compare.dump_golden(case.golden_path, cases.golden_view(result))
-            written[case.name] = {"argv": [str(a) for a in case.argv], "rtol": case.rtol,
-                                  "doc": case.doc}
+            written[case.name] = {"argv": [_shown(a) for a in case.argv],
+                                  "rtol": case.rtol, "doc": case.doc}
         if not args.only and not args.no_cases:
             written.update(_stored_enumerations(args.checkout, cases, compare))
         if args.full:
