@@ -41,13 +41,12 @@ def test_stored_enumeration_is_reproduced_bitwise(tmp_path, particles):
 
 @pytest.mark.parametrize("name", cases.STUDY_FILES)
 def test_stored_study_is_reproduced(tmp_path, name):
+    result = cases.collect_study(ROOT / "studies" / f"{name}.toml", tmp_path)
     golden_path = cases.DATA / "studies" / f"{name}.json"
     if not golden_path.exists():
         pytest.fail(f"{golden_path} is missing: run make_golden.py --full on the reference "
                     "commit")
-    golden = load_golden(golden_path)
-    result = cases.collect_study(ROOT / "studies" / f"{name}.toml", tmp_path)
-    assert_same(golden, result, rtol=cases.RTOL, what=f"study {name}")
+    assert_same(load_golden(golden_path), result, rtol=cases.RTOL, what=f"study {name}")
     stored = ROOT / "studies" / "results" / name / "summary.md"
     found = summary_difference(stored.read_text(encoding="utf-8"),
                                (tmp_path / "summary.md").read_text(encoding="utf-8"))
