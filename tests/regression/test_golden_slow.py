@@ -4,12 +4,13 @@
   ``N7``, made with seed 0, 10^4 trials, chunks of 200: ``studies/packings/N*/summary.json``)
   rerun and compared **bitwise**: every packing, and the summary's counts, phi, failures.
   About 10 min of CPU.
-- The stored studies (``studies/<name>.toml``) rerun: their table and CSV columns
-  compared to 1e-9 relative with the full-precision copy that ``make_golden.py --full``
-  made on commit 8ccc04c (``data/studies/<name>.json``), and their ``summary.md`` with
-  the stored ``studies/results/<name>/summary.md`` (which prints three digits: every
-  number and word of its tables and verdicts, the timing line left out). About 15 min
-  of CPU.
+- The stored studies (``studies/<name>.toml``) rerun once each: their table and CSV
+  columns compared to 1e-9 relative with the full-precision copy that ``make_golden.py
+  --full`` made on commit 8ccc04c (``data/studies/<name>.json``), and their
+  ``summary.md`` with the stored ``studies/results/<name>/summary.md`` (which prints
+  three digits: every number and word of its tables and verdicts, the timing line left
+  out). The stored summaries that 8ccc04c itself does not reproduce are strict xfails
+  (:data:`NOT_REPRODUCED_AT_BASE`). About 40 min of CPU (the 25-particle ring dominates).
 """
 
 import json
@@ -39,15 +40,51 @@ def test_stored_enumeration_is_reproduced_bitwise(tmp_path, particles):
     assert_same(stored, result["packings"], rtol=0.0, what=f"{particles}-disk packings")
 
 
+@pytest.fixture(scope="module")
+def study_run(tmp_path_factory):
+    """Each stored study rerun once per module: ``(result, output directory)``."""
+    done = {}
+
+    def get(name):
+        if name not in done:
+            out = tmp_path_factory.mktemp(f"study_{name}")
+            done[name] = (cases.collect_study(ROOT / "studies" / f"{name}.toml", out), out)
+        return done[name]
+
+    return get
+
+
 @pytest.mark.parametrize("name", cases.STUDY_FILES)
-def test_stored_study_is_reproduced(tmp_path, name):
-    result = cases.collect_study(ROOT / "studies" / f"{name}.toml", tmp_path)
+def test_stored_study_is_reproduced_to_1e9(study_run, name):
+    """Table and CSV columns against the full-precision copy made on 8ccc04c."""
+    result, _ = study_run(name)
     golden_path = cases.DATA / "studies" / f"{name}.json"
     if not golden_path.exists():
         pytest.fail(f"{golden_path} is missing: run make_golden.py --full on the reference "
                     "commit")
     assert_same(load_golden(golden_path), result, rtol=cases.RTOL, what=f"study {name}")
+
+
+# Stored summaries that commit 8ccc04c itself does not reproduce (found by make_golden.py
+# --full and by this test on 8ccc04c): the 25-particle configuration's shear ramps give
+# other G than the stored ones (its B, and every other configuration, agree to the three
+# printed digits). studies/results/ predates 8ce0b1a ("Ring kernels: ... same arithmetic,
+# same results"); the 25-particle shear, with its large rearrangements, is where a change
+# in the last bits grows. Kept as strict xfails so that the day they agree is noticed.
+NOT_REPRODUCED_AT_BASE = {
+    "bulk": "25 particles: G/E 3.34e-05, -2.57e-05, 8.9e-05 stored; 8ccc04c gives "
+            "4.6e-05, 5.02e-05, 3.16e-05",
+}
+
+
+@pytest.mark.parametrize("name", [
+    pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=NOT_REPRODUCED_AT_BASE[n]))
+    if n in NOT_REPRODUCED_AT_BASE else n for n in cases.STUDY_FILES])
+def test_stored_study_summary_is_reproduced(study_run, name):
+    """The rerun's summary.md prints every number and word of the stored one (three
+    digits; the timing line left out)."""
+    _, out = study_run(name)
     stored = ROOT / "studies" / "results" / name / "summary.md"
     found = summary_difference(stored.read_text(encoding="utf-8"),
-                               (tmp_path / "summary.md").read_text(encoding="utf-8"))
+                               (out / "summary.md").read_text(encoding="utf-8"))
     assert found is None, f"study {name} does not reproduce {stored}: {found}"
