@@ -39,22 +39,28 @@ def _halo(k: int, n: int) -> float:
     """A line-width factor that falls with the configuration's index: curves that
     coincide (the 44 and 44.5 mm disks never touch the walls) show as a halo around
     the one drawn after them instead of hiding it."""
-    return 1.0 + 1.5 * (n - 1 - k) / max(n - 1, 1)
+    return 1.0 + 2.0 * (n - 1 - k) / max(n - 1, 1)
+
+
+#: Curves with more points than this are drawn without markers (lines only).
+_MAX_MARKERS = 30
 
 
 def _branches(ax, x, y, loading, colour, size=3.5, width=1.0) -> None:
     """Loading solid with filled markers, unloading (from the top) dashed with open ones."""
     top = int(np.flatnonzero(loading)[-1]) if np.any(loading) else len(x) - 1
-    ax.plot(x[: top + 1], y[: top + 1], "-", marker="o", ms=size * width, color=colour,
+    marker = "o" if len(x) <= _MAX_MARKERS else None
+    ax.plot(x[: top + 1], y[: top + 1], "-", marker=marker, ms=size, color=colour,
             lw=1.2 * width)
     if top + 1 < len(x):
-        ax.plot(x[top:], y[top:], "--", marker="o", ms=size * width, color=colour,
+        ax.plot(x[top:], y[top:], "--", marker=marker, ms=size, color=colour,
                 lw=1.0 * width, mfc="white")
 
 
-def _branch_handles() -> list:
-    return [Line2D([], [], color="0.3", ls="-", marker="o", ms=3.5, label="loading"),
-            Line2D([], [], color="0.3", ls="--", marker="o", ms=3.5, mfc="white",
+def _branch_handles(markers: bool = True) -> list:
+    marker = "o" if markers else None
+    return [Line2D([], [], color="0.3", ls="-", marker=marker, ms=3.5, label="loading"),
+            Line2D([], [], color="0.3", ls="--", marker=marker, ms=3.5, mfc="white",
                    label="unloading")]
 
 
@@ -75,6 +81,8 @@ def bulk_figure(analyses: Sequence[ConfigurationAnalysis], path: str | Path) -> 
     colours = _colours(len(analyses))
     e = analyses[0].youngs_modulus_mpa
     cord = all(a.bulk.is_cord for a in analyses)
+    b_all = []
+    markers = all(len(a.bulk.pressure_mpa) <= _MAX_MARKERS for a in analyses)
     for k, (a, colour) in enumerate(zip(analyses, colours, strict=True)):
         bc = a.bulk
         load = bc.tension_n if cord else bc.pressure_mpa
@@ -83,20 +91,26 @@ def bulk_figure(analyses: Sequence[ConfigurationAnalysis], path: str | Path) -> 
         snap = bc.rearranged & bc.loading
         ramp_ax.plot(bc.area_strain[snap], load[snap], "x", color="k", ms=5, mew=0.9)
         up = bc.loading & np.isfinite(bc.bulk_modulus_mpa)
-        b_ax.plot(bc.pressure_mpa[up] / e, bc.bulk_modulus_mpa[up] / e, "o-", color=colour,
-                  ms=2.5 * width, lw=1.2 * width)
+        b_ax.plot(bc.pressure_mpa[up] / e, bc.bulk_modulus_mpa[up] / e, "-", color=colour,
+                  lw=1.2 * width)
+        b_all.append(bc.bulk_modulus_mpa[up])
     ramp_ax.set_title("bulk ramp")
     label_with_power(ramp_ax, "x", "area strain of the cavity")
     label_with_power(ramp_ax, "y", "cord tension T (N)" if cord else "pressure P (MPa)")
     b_ax.set_title("bulk modulus (loading branch)")
     label_with_power(b_ax, "x", "P / E")
-    label_with_power(b_ax, "y", "B / E")
+    b_values = np.concatenate(b_all) if b_all else np.zeros(0)
+    if b_values.size and np.all(b_values > 0):  # B spans decades between configurations
+        b_ax.set_yscale("log")
+        b_ax.set_ylabel("B / E (log scale)")
+    else:
+        label_with_power(b_ax, "y", "B / E")
     mpa_axis(b_ax, "x", e, "P (MPa)")
     mpa_axis(b_ax, "y", e, "B (MPa)")
     _compression_bars(frac_ax, analyses, colours, e)
     snaps = Line2D([], [], color="k", ls="", marker="x", ms=5, label="contacts change")
     _figure_legend(fig, _colour_handles([a.name for a in analyses], colours)
-                   + _branch_handles() + [snaps])
+                   + _branch_handles(markers) + [snaps])
     return save_png(fig, path)
 
 
@@ -175,6 +189,10 @@ def _legend_with_quality(ax, what: str) -> None:
     ax.legend(handles=handles + quality, loc="best", **_LEGEND)
 
 
+#: The G panel writes the R^2 beside every point for at most this many configurations.
+_MAX_ANNOTATED = 3
+
+
 def _g_panel(ax, analyses) -> None:
     colours = _colours(len(analyses))
     e = analyses[0].youngs_modulus_mpa
@@ -184,11 +202,12 @@ def _g_panel(ax, analyses) -> None:
         r2 = [r.G_fit_r2 for r in a.rows]
         _fit_markers(ax, p, g, r2, colour, a.name)
         for x, y, q in zip(p, g, r2, strict=True):
-            if np.isfinite(y) and np.isfinite(q):
+            if len(analyses) <= _MAX_ANNOTATED and np.isfinite(y) and np.isfinite(q):
                 ax.annotate(f"{q:.2f}", (x, y), textcoords="offset points",
                             xytext=(5, 6 - 9 * (k % 3)), fontsize=6, color=colour)
     ax.axhline(0.0, color="0.4", lw=0.8, zorder=0)
-    ax.set_title("shear modulus (numbers: R² of the fit)")
+    ax.set_title("shear modulus (numbers: R² of the fit)" if len(analyses) <= _MAX_ANNOTATED
+                 else "shear modulus (R² in summary.md)")
     label_with_power(ax, "x", "P / E")
     label_with_power(ax, "y", "G / E")
     mpa_axis(ax, "x", e, "P (MPa)")
