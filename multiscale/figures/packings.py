@@ -65,8 +65,8 @@ def draw_packing(ax, packing: Packing, highlight: bool = False) -> None:
     ax.set_ylim(outline[:, 1].min() - pad, outline[:, 1].max() + pad)
     ax.set_axis_off()
     d = 2.0 * packing.radii_mm.mean()
-    ax.set_title(f"phi = {packing.phi:.4f}, d = {d:.2f} mm\nfound {packing.count} times",
-                 fontsize=8)
+    found = "once" if packing.count == 1 else f"{packing.count} times"
+    ax.set_title(f"phi = {packing.phi:.4f}, d = {d:.2f} mm\nfound {found}", fontsize=8)
 
 
 def _legend(fig, highlight: bool) -> None:
