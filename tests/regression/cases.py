@@ -185,10 +185,15 @@ CASES = (
          "6 disks, 400 trials, seed 0: summary and packings.json, bitwise"),
     *(Case(f"contact_{case}", ("contact", "--case", case, "--forces", FEM_FORCES,
                                "--mesh-size", FEM_MESH, "--json"), "json", RTOL,
-           f"FEM force-approach curve {case}: approach, half-width, peak pressure per force")
+           f"FEM force-approach curve {case}: approach, half-width, peak pressure per force"
+           + (" (reference: commit 15238f6, the wall drawn as printed, with its hinge "
+              "necks; at 8ccc04c the approach was 1.1e-4 larger)" if case == "disk-wall"
+              else ""))
       for case in ("disk-plates", "disk-disk", "disk-wall")),
     Case("calibrate", ("calibrate", "--config", DATA / "calibrate.toml"), "calibration", RTOL,
-         "FEM calibration record without its hinge (k_theta): contact springs, k_s"),
+         "FEM calibration record without its hinge (k_theta): contact springs, k_s "
+         "(reference: commit 15238f6: the wall pulled is the printed one, two full "
+         "filleted necks, k_s 1773 N/mm; 2436 N/mm at 8ccc04c with half necks)"),
     Case("bulk_cord_N7", ("bulk", "--fill", N7, "--steps", 5), "ramp", RTOL,
          "cord bulk ramp of the 7-particle ring, 5 steps and unloading"),
     Case("bulk_pressure_disk45", ("bulk", "--fill", "disk:45", "--load", "pressure",
