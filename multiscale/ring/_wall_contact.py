@@ -29,7 +29,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from multiscale.dem.potentials import disk_wall
+from multiscale.dem.potentials import add_wall_force, disk_wall
 
 __all__ = ["closest_node_segment", "wall_contact_energy", "wall_pairs"]
 
@@ -106,11 +106,5 @@ def wall_contact_energy(x, pairs, bonds, thickness, k_ww, f):
         energy += 0.5 * k_ww * overlap * overlap
         if dist > 0.0:
             g = k_ww * overlap / dist
-            fx, fy = g * dx, g * dy
-            f[i, 0] += fx
-            f[i, 1] += fy
-            f[a, 0] -= (1.0 - t) * fx
-            f[a, 1] -= (1.0 - t) * fy
-            f[b, 0] -= t * fx
-            f[b, 1] -= t * fy
+            add_wall_force(f, i, f, a, b, t, g * dx, g * dy)
     return energy
