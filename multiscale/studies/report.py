@@ -3,7 +3,9 @@
 Per configuration (under ``OUT/<configuration>/``, written as soon as it is
 analysed, :func:`write_configuration`): ``bulk.csv``, ``shear_<P>.csv``,
 ``compression.csv``, ``table.csv``, ``table.json`` and the VTU states
-``start.vtu``, ``bulk_max_load.vtu`` and ``shear_<P>_max_force.vtu``. For the study
+``start.vtu``, ``bulk_max_load.vtu`` and ``shear_<P>_max_force.vtu``, and every ramp
+as a ParaView time series (``bulk.pvd``, ``shear_<P>.pvd``, one VTU per load step). For
+the study
 (:func:`write_study`): the figures of ``[output] figures`` (``bulk.png``,
 ``shear.png``, ``g_over_b.png``) and ``summary.md``.
 """
@@ -19,7 +21,7 @@ from multiscale.figures.study import bulk_figure, g_over_b_figure, shear_figure
 from multiscale.io._atomic import write_atomic
 from multiscale.io.csv import write_csv, write_csv_rows
 from multiscale.io.json import write_json_atomic
-from multiscale.io.vtu import write_state_vtu
+from multiscale.io.vtu import write_ramp_pvd, write_state_vtu
 from multiscale.studies.analysis import (
     NETWORK_THRESHOLD_N,
     BulkCurve,
@@ -69,13 +71,11 @@ def write_configuration(run: ConfigurationRun, analysis: ConfigurationAnalysis) 
                                  threshold_n=NETWORK_THRESHOLD_N))
     files.append(write_state_vtu(d / "start.vtu", model, run.bulk.states[0],
                                  threshold_n=NETWORK_THRESHOLD_N))
-    # PVD CALL POINT (issue 10 item 9). The ring branch (h/ring) adds
-    # multiscale.io.vtu.write_ramp_pvd(path, model, ramp, threshold_n); once merged, write
-    # one time series per ramp here and list it in summary_text's "Files" line:
-    #     files.append(write_ramp_pvd(d / "bulk.pvd", model, run.bulk, NETWORK_THRESHOLD_N))
-    #     for sc, ramp in zip(analysis.shears, run.shears, strict=True):
-    #         files.append(write_ramp_pvd(d / f"shear_{sc.pressure_mpa:g}.pvd", model, ramp,
-    #                                     NETWORK_THRESHOLD_N))
+    # every step of every ramp as a ParaView time series
+    files.append(write_ramp_pvd(d / "bulk.pvd", model, run.bulk, NETWORK_THRESHOLD_N))
+    for sc, ramp in zip(analysis.shears, run.shears, strict=True):
+        files.append(write_ramp_pvd(d / f"shear_{sc.pressure_mpa:g}.pvd", model, ramp,
+                                    NETWORK_THRESHOLD_N))
     c = analysis.compression
     if c is not None:
         files.append(write_csv(d / "compression.csv", {
@@ -142,7 +142,8 @@ def summary_text(title: str, seconds: float, reused: int, n_ramps: int,
     pngs = ", ".join(f"`{name}.png`" for name in figures) or "none"
     lines += ["", f"Files: figures {pngs}; per configuration `bulk.csv`, `shear_P.csv`, "
               "`compression.csv`, `table.csv`, `table.json`, ramps as JSON, VTU states "
-              "(`start.vtu`, `bulk_max_load.vtu`, `shear_P_max_force.vtu`).", ""]
+              "(`start.vtu`, `bulk_max_load.vtu`, `shear_P_max_force.vtu`) and every ramp "
+              "as a ParaView time series (`bulk.pvd`, `shear_P.pvd`).", ""]
     return "\n".join(lines)
 
 

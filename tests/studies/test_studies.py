@@ -13,7 +13,7 @@ import pytest
 
 from multiscale.cli import main
 from multiscale.io.csv import read_csv
-from multiscale.io.vtu import read_state_vtu
+from multiscale.io.vtu import read_ramp_pvd, read_state_vtu
 from multiscale.ring import Ramp
 from multiscale.studies.pipeline import run_study
 from multiscale.studies.spec import read_study
@@ -59,8 +59,13 @@ def test_the_study_writes_every_file(reduced):
     d = out / "one_45_mm_disk"
     for name in ("bulk.csv", "shear_0.01.csv", "shear_0.02.csv", "compression.csv",
                  "table.csv", "table.json", "bulk.json", "shear_0.01.json", "start.vtu",
-                 "bulk_max_load.vtu", "shear_0.02_max_force.vtu"):
+                 "bulk_max_load.vtu", "shear_0.02_max_force.vtu", "bulk.pvd",
+                 "shear_0.01.pvd", "shear_0.02.pvd"):
         assert (d / name).exists(), name
+    bulk = json.loads((d / "bulk.json").read_text())
+    series = read_ramp_pvd(d / "bulk.pvd")
+    assert len(series) == len(bulk["steps"])  # one time step per load step
+    assert all(vtu.exists() for _, vtu in series)
     for name in ("bulk.png", "shear.png", "g_over_b.png", "summary.md"):
         assert (out / name).exists(), name
         assert os.stat(out / name).st_mode & 0o777 == 0o644, name
