@@ -35,11 +35,25 @@ def _colours(n: int) -> list:
     return [cmap(i % 10) for i in range(n)]
 
 
-def _halo(k: int, n: int) -> float:
-    """A line-width factor that falls with the configuration's index: curves that
-    coincide (the 44 and 44.5 mm disks never touch the walls) show as a halo around
-    the one drawn after them instead of hiding it."""
-    return 1.0 + 2.0 * (n - 1 - k) / max(n - 1, 1)
+def _close_to_the_eye(a, b) -> bool:
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    scale = max(float(np.max(np.abs(a))), float(np.max(np.abs(b))), 1e-300)
+    return a.shape == b.shape and float(np.max(np.abs(a - b))) <= 1e-3 * scale
+
+
+def _same_curves(analyses) -> dict[int, int]:
+    """``{k: j}`` for every configuration k whose bulk curve cannot be told from that of
+    an earlier one j in the figure (differences below 1e-3 of the range), e.g. the 44 and
+    44.5 mm disks, which never touch the walls."""
+    same = {}
+    for k, a in enumerate(analyses):
+        for j in range(k):
+            b = analyses[j].bulk
+            if (_close_to_the_eye(b.area_strain, a.bulk.area_strain)
+                    and _close_to_the_eye(b.pressure_mpa, a.bulk.pressure_mpa)):
+                same[k] = j
+                break
+    return same
 
 
 #: Curves with more points than this are drawn without markers (lines only).
@@ -83,10 +97,12 @@ def bulk_figure(analyses: Sequence[ConfigurationAnalysis], path: str | Path) -> 
     cord = all(a.bulk.is_cord for a in analyses)
     b_all = []
     markers = all(len(a.bulk.pressure_mpa) <= _MAX_MARKERS for a in analyses)
+    same = _same_curves(analyses)
+    covered = set(same.values())
     for k, (a, colour) in enumerate(zip(analyses, colours, strict=True)):
         bc = a.bulk
         load = bc.tension_n if cord else bc.pressure_mpa
-        width = _halo(k, len(analyses))
+        width = 2.5 if k in covered else 1.0  # a halo around the identical curve on top
         _branches(ramp_ax, bc.area_strain, load, bc.loading, colour, size=2.5, width=width)
         snap = bc.rearranged & bc.loading
         ramp_ax.plot(bc.area_strain[snap], load[snap], "x", color="k", ms=5, mew=0.9)
@@ -109,7 +125,9 @@ def bulk_figure(analyses: Sequence[ConfigurationAnalysis], path: str | Path) -> 
     mpa_axis(b_ax, "y", e, "B (MPa)")
     _compression_bars(frac_ax, analyses, colours, e)
     snaps = Line2D([], [], color="k", ls="", marker="x", ms=5, label="contacts change")
-    _figure_legend(fig, _colour_handles([a.name for a in analyses], colours)
+    names = [a.name + (f" (≈ {analyses[same[k]].name})" if k in same else "")
+             for k, a in enumerate(analyses)]
+    _figure_legend(fig, _colour_handles(names, colours)
                    + _branch_handles(markers) + [snaps])
     return save_png(fig, path)
 
