@@ -68,9 +68,11 @@ def test_stored_study_is_reproduced_to_1e9(study_run, name):
 # Stored summaries that commit 8ccc04c itself does not reproduce (found by make_golden.py
 # --full and by this test on 8ccc04c): the 25-particle configuration's shear ramps give
 # other G than the stored ones (its B, and every other configuration, agree to the three
-# printed digits). studies/results/ predates 8ce0b1a ("Ring kernels: ... same arithmetic,
-# same results"); the 25-particle shear, with its large rearrangements, is where a change
-# in the last bits grows. Kept as strict xfails so that the day they agree is noticed.
+# printed digits). Commit 04419e9, which stored studies/results/, does not reproduce them
+# either: rerun there, the 25-particle CSV files are bitwise those of 8ccc04c. So the
+# stored rows are stale (that summary says "Computed in 4.1 s": made from ramps cached by
+# earlier code), not a change since. Strict xfails, so that the day they agree is noticed;
+# regenerating studies/results/ from 8ccc04c would remove them.
 NOT_REPRODUCED_AT_BASE = {
     "bulk": "25 particles: G/E 3.34e-05, -2.57e-05, 8.9e-05 stored; 8ccc04c gives "
             "4.6e-05, 5.02e-05, 3.16e-05",
