@@ -112,9 +112,9 @@ def _stored_enumerations(checkout: Path, cases, compare) -> dict:
     return written
 
 
-def _full_studies(checkout: Path, work: Path, cases, compare) -> dict:
+def _full_studies(checkout: Path, work: Path, cases, compare, names) -> dict:
     written = {}
-    for name in cases.STUDY_FILES:
+    for name in names:
         study = checkout / "studies" / f"{name}.toml"
         log.warning("full study %s (minutes)", study)
         result = cases.collect_study(study, work / f"study_{name}")
@@ -141,9 +141,13 @@ def main(argv=None) -> int:
     parser.add_argument("--only", nargs="+", metavar="NAME", help="only these cases")
     parser.add_argument("--full", action="store_true",
                         help="also the full studies (about 15 min of CPU)")
+    parser.add_argument("--studies", nargs="+", metavar="NAME",
+                        help="with --full: only these studies (default: all)")
     parser.add_argument("--no-cases", action="store_true",
                         help="skip the CI cases (with --full: only the full studies)")
-    parser.add_argument("--work", type=Path, help="keep the runs' outputs here")
+    parser.add_argument("--work", type=Path,
+                        help="keep the runs' outputs here (a study run again in the same "
+                             "directory reuses its finished ramps)")
     parser.add_argument("--allow-dirty", action="store_true")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING, format="%(name)s: %(message)s")
@@ -170,7 +174,8 @@ def main(argv=None) -> int:
         if not args.only and not args.no_cases:
             written.update(_stored_enumerations(args.checkout, cases, compare))
         if args.full:
-            written.update(_full_studies(args.checkout, work, cases, compare))
+            written.update(_full_studies(args.checkout, work, cases, compare,
+                                         args.studies or cases.STUDY_FILES))
     provenance = {"commit": commit, "dirty": dirty, "versions": _versions(),
                   "made": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")}
     for entry in written.values():
