@@ -68,14 +68,19 @@ def test_stored_study_is_reproduced_to_1e9(study_run, name):
 # Stored summaries that commit 8ccc04c itself does not reproduce (found by make_golden.py
 # --full and by this test on 8ccc04c): the 25-particle configuration's shear ramps give
 # other G than the stored ones (its B, and every other configuration, agree to the three
-# printed digits). Commit 04419e9, which stored studies/results/, does not reproduce them
-# either: rerun there, the 25-particle CSV files are bitwise those of 8ccc04c. So the
-# stored rows are stale (that summary says "Computed in 4.1 s": made from ramps cached by
-# earlier code), not a change since. Strict xfails, so that the day they agree is noticed;
+# printed digits; single_disk is reproduced). Commit 04419e9, which stored
+# studies/results/, does not reproduce them either: rerun there, the 25-particle CSV files
+# of the bulk study are bitwise those of 8ccc04c. So the stored rows are stale (the
+# summaries say "Computed in 4.1 s" and the like: made from ramps cached by earlier
+# code), not a change since. Strict xfails, so that the day they agree is noticed;
 # regenerating studies/results/ from 8ccc04c would remove them.
 NOT_REPRODUCED_AT_BASE = {
-    "bulk": "25 particles: G/E 3.34e-05, -2.57e-05, 8.9e-05 stored; 8ccc04c gives "
-            "4.6e-05, 5.02e-05, 3.16e-05",
+    "bulk": "25 particles: G/E 3.34e-05, -2.57e-05, 8.9e-05 stored; 8ccc04c (and 04419e9) "
+            "give 4.6e-05, 5.02e-05, 3.16e-05 at P/E 2.86e-06, 8.57e-06, 1.71e-05",
+    "g_over_b": "25 particles: G/E 7.44e-06, 3.57e-06, 6.2e-05 stored; 8ccc04c gives "
+                "6.54e-06, 1.71e-06, 2.98e-05 at P/E 1.43e-06, 5.71e-06, 1.71e-05",
+    "shear": "25 particles: G/E 7.44e-06, 3.57e-06, 6.2e-05 stored; 8ccc04c gives "
+             "6.54e-06, 1.71e-06, 2.98e-05 (and the R^2 range 0.34-0.98 becomes 0.32-0.98)",
 }
 
 
