@@ -20,17 +20,19 @@ machine may differ in the last bits.
 Written:
 
 - ``data/golden/<case>.json`` for every case of :data:`cases.CASES` (the CI part, about
-  a minute and a half of CPU), ``--only NAME`` for some;
+  a minute of CPU), ``--only NAME`` for some;
 - ``data/golden/enumerate_N6_10000.json`` and ``N7``: the stored 10^4-trial
   enumerations' summaries (``studies/packings/N*/summary.json``, made with seed 0) and the
   content hash of the shipped ``multiscale/data/packings/N*/packings.json``: the slow
   test reruns them and compares bitwise;
 - with ``--full``: ``data/studies/<name>.json``, the full-precision table and CSV
-  columns of every stored study ``studies/<name>.toml`` (about 15 min of CPU); the
+  columns of every stored study ``studies/<name>.toml`` (about 50 min of CPU;
+  ``--studies NAME`` for some; with ``--work DIR`` a rerun reuses finished ramps); the
   stored ``studies/results/<name>/summary.md`` holds only three digits, so these are
   the 1e-9 reference of the slow test. The run is also compared with the stored
-  summaries and any difference printed (the golden data are written regardless: they
-  record what the reference commit computes).
+  summaries and any difference logged (the golden data are written regardless: they
+  record what the reference commit computes; on 8ccc04c the 25-particle rows of the
+  bulk, g_over_b and shear summaries differ, see ``test_golden_slow.py``).
 """
 
 from __future__ import annotations

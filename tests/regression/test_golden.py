@@ -2,7 +2,7 @@
 
 Issue 9 reshapes the package (one FIRE, the ring package, the studies package, the FEM
 hinge, the CLI) and must not change its results. Each case of ``cases.CASES`` runs a
-``multiscale`` command in-process (small runs, about a minute and a half of CPU in all)
+``multiscale`` command in-process (small runs, about a minute of CPU in all)
 and compares what it prints with ``--json`` and the files it writes with the golden
 copy made by ``make_golden.py`` on commit 8ccc04c (``data/golden/``, provenance in
 ``data/golden/MANIFEST.json``):

@@ -3,14 +3,15 @@
 - The shipped 10^4-trial enumerations (``multiscale/data/packings/N6/packings.json`` and
   ``N7``, made with seed 0, 10^4 trials, chunks of 200: ``studies/packings/N*/summary.json``)
   rerun and compared **bitwise**: every packing, and the summary's counts, phi, failures.
-  About 10 min of CPU.
+  About 10 min of CPU (2 workers).
 - The stored studies (``studies/<name>.toml``) rerun once each: their table and CSV
   columns compared to 1e-9 relative with the full-precision copy that ``make_golden.py
   --full`` made on commit 8ccc04c (``data/studies/<name>.json``), and their
   ``summary.md`` with the stored ``studies/results/<name>/summary.md`` (which prints
   three digits: every number and word of its tables and verdicts, the timing line left
   out). The stored summaries that 8ccc04c itself does not reproduce are strict xfails
-  (:data:`NOT_REPRODUCED_AT_BASE`). About 40 min of CPU (the 25-particle ring dominates).
+  (:data:`NOT_REPRODUCED_AT_BASE`). About 50 min of CPU (g_over_b 20, shear 16, bulk 13,
+  single_disk 2; the 25-particle ring dominates).
 """
 
 import json
