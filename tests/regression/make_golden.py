@@ -20,17 +20,19 @@ machine may differ in the last bits.
 Written:
 
 - ``data/golden/<case>.json`` for every case of :data:`cases.CASES` (the CI part, about
-  a minute and a half of CPU), ``--only NAME`` for some;
+  a minute of CPU), ``--only NAME`` for some;
 - ``data/golden/enumerate_N6_10000.json`` and ``N7``: the stored 10^4-trial
   enumerations' summaries (``studies/packings/N*/summary.json``, made with seed 0) and the
   content hash of the shipped ``multiscale/data/packings/N*/packings.json``: the slow
   test reruns them and compares bitwise;
 - with ``--full``: ``data/studies/<name>.json``, the full-precision table and CSV
-  columns of every stored study ``studies/<name>.toml`` (about 15 min of CPU); the
+  columns of every stored study ``studies/<name>.toml`` (about 50 min of CPU;
+  ``--studies NAME`` for some; with ``--work DIR`` a rerun reuses finished ramps); the
   stored ``studies/results/<name>/summary.md`` holds only three digits, so these are
   the 1e-9 reference of the slow test. The run is also compared with the stored
-  summaries and any difference printed (the golden data are written regardless: they
-  record what the reference commit computes).
+  summaries and any difference logged (the golden data are written regardless: they
+  record what the reference commit computes; on 8ccc04c the 25-particle rows of the
+  bulk, g_over_b and shear summaries differ, see ``test_golden_slow.py``).
 """
 
 from __future__ import annotations
@@ -112,9 +114,9 @@ def _stored_enumerations(checkout: Path, cases, compare) -> dict:
     return written
 
 
-def _full_studies(checkout: Path, work: Path, cases, compare) -> dict:
+def _full_studies(checkout: Path, work: Path, cases, compare, names) -> dict:
     written = {}
-    for name in cases.STUDY_FILES:
+    for name in names:
         study = checkout / "studies" / f"{name}.toml"
         log.warning("full study %s (minutes)", study)
         result = cases.collect_study(study, work / f"study_{name}")
@@ -141,9 +143,13 @@ def main(argv=None) -> int:
     parser.add_argument("--only", nargs="+", metavar="NAME", help="only these cases")
     parser.add_argument("--full", action="store_true",
                         help="also the full studies (about 15 min of CPU)")
+    parser.add_argument("--studies", nargs="+", metavar="NAME",
+                        help="with --full: only these studies (default: all)")
     parser.add_argument("--no-cases", action="store_true",
                         help="skip the CI cases (with --full: only the full studies)")
-    parser.add_argument("--work", type=Path, help="keep the runs' outputs here")
+    parser.add_argument("--work", type=Path,
+                        help="keep the runs' outputs here (a study run again in the same "
+                             "directory reuses its finished ramps)")
     parser.add_argument("--allow-dirty", action="store_true")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING, format="%(name)s: %(message)s")
@@ -170,7 +176,8 @@ def main(argv=None) -> int:
         if not args.only and not args.no_cases:
             written.update(_stored_enumerations(args.checkout, cases, compare))
         if args.full:
-            written.update(_full_studies(args.checkout, work, cases, compare))
+            written.update(_full_studies(args.checkout, work, cases, compare,
+                                         args.studies or cases.STUDY_FILES))
     provenance = {"commit": commit, "dirty": dirty, "versions": _versions(),
                   "made": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")}
     for entry in written.values():

@@ -3,14 +3,15 @@
 - The shipped 10^4-trial enumerations (``multiscale/data/packings/N6/packings.json`` and
   ``N7``, made with seed 0, 10^4 trials, chunks of 200: ``studies/packings/N*/summary.json``)
   rerun and compared **bitwise**: every packing, and the summary's counts, phi, failures.
-  About 10 min of CPU.
+  About 10 min of CPU (2 workers).
 - The stored studies (``studies/<name>.toml``) rerun once each: their table and CSV
   columns compared to 1e-9 relative with the full-precision copy that ``make_golden.py
   --full`` made on commit 8ccc04c (``data/studies/<name>.json``), and their
   ``summary.md`` with the stored ``studies/results/<name>/summary.md`` (which prints
   three digits: every number and word of its tables and verdicts, the timing line left
   out). The stored summaries that 8ccc04c itself does not reproduce are strict xfails
-  (:data:`NOT_REPRODUCED_AT_BASE`). About 40 min of CPU (the 25-particle ring dominates).
+  (:data:`NOT_REPRODUCED_AT_BASE`). About 50 min of CPU (g_over_b 20, shear 16, bulk 13,
+  single_disk 2; the 25-particle ring dominates).
 """
 
 import json
@@ -68,12 +69,19 @@ def test_stored_study_is_reproduced_to_1e9(study_run, name):
 # Stored summaries that commit 8ccc04c itself does not reproduce (found by make_golden.py
 # --full and by this test on 8ccc04c): the 25-particle configuration's shear ramps give
 # other G than the stored ones (its B, and every other configuration, agree to the three
-# printed digits). studies/results/ predates 8ce0b1a ("Ring kernels: ... same arithmetic,
-# same results"); the 25-particle shear, with its large rearrangements, is where a change
-# in the last bits grows. Kept as strict xfails so that the day they agree is noticed.
+# printed digits; single_disk is reproduced). Commit 04419e9, which stored
+# studies/results/, does not reproduce them either: rerun there, the 25-particle CSV files
+# of the bulk study are bitwise those of 8ccc04c. So the stored rows are stale (the
+# summaries say "Computed in 4.1 s" and the like: made from ramps cached by earlier
+# code), not a change since. Strict xfails, so that the day they agree is noticed;
+# regenerating studies/results/ from 8ccc04c would remove them.
 NOT_REPRODUCED_AT_BASE = {
-    "bulk": "25 particles: G/E 3.34e-05, -2.57e-05, 8.9e-05 stored; 8ccc04c gives "
-            "4.6e-05, 5.02e-05, 3.16e-05",
+    "bulk": "25 particles: G/E 3.34e-05, -2.57e-05, 8.9e-05 stored; 8ccc04c (and 04419e9) "
+            "give 4.6e-05, 5.02e-05, 3.16e-05 at P/E 2.86e-06, 8.57e-06, 1.71e-05",
+    "g_over_b": "25 particles: G/E 7.44e-06, 3.57e-06, 6.2e-05 stored; 8ccc04c gives "
+                "6.54e-06, 1.71e-06, 2.98e-05 at P/E 1.43e-06, 5.71e-06, 1.71e-05",
+    "shear": "25 particles: G/E 7.44e-06, 3.57e-06, 6.2e-05 stored; 8ccc04c gives "
+             "6.54e-06, 1.71e-06, 2.98e-05 (and the R^2 range 0.34-0.98 becomes 0.32-0.98)",
 }
 
 
