@@ -23,8 +23,10 @@ from vertex i to vertex i + 1 of ``cell.vertices_mm``.
 
 from __future__ import annotations
 
+import logging
 import re
 from dataclasses import dataclass, replace
+from importlib.resources import files
 from pathlib import Path
 
 import numpy as np
@@ -32,7 +34,16 @@ import numpy as np
 from multiscale.errors import ConfigError
 from multiscale.io.json import read_json, write_json_atomic
 
-__all__ = ["Packing", "packing_from_spec", "read_packings", "write_packings"]
+__all__ = [
+    "Packing",
+    "packing_from_spec",
+    "read_packings",
+    "resolve_packings_path",
+    "shipped_packings",
+    "write_packings",
+]
+
+log = logging.getLogger(__name__)
 
 
 def _converted(field: str, value, convert):
@@ -205,7 +216,8 @@ def read_packings(path: str | Path) -> list[Packing]:
 def packing_from_spec(spec: str) -> Packing:
     """The packing named by ``"PATH/packings.json:K"`` (K counts from 0, densest first).
 
-    Without ``:K`` the densest packing (K = 0) is taken.
+    Without ``:K`` the densest packing (K = 0) is taken; a path is resolved as
+    :func:`resolve_packings_path` says (the shipped packings from any directory).
     """
     path, _, index = str(spec).rpartition(":")
     if not path or not re.fullmatch(r"\s*[+-]?\d+\s*", index):
@@ -217,8 +229,43 @@ def packing_from_spec(spec: str) -> Packing:
     if k < 0:
         raise ConfigError(f"{spec!r}: the packing index {k} is negative; K counts from 0 (the "
                           f"densest packing): give {path}:0, {path}:1, ...")
-    packings = read_packings(path)
+    packings = read_packings(resolve_packings_path(path))
     if not 0 <= k < len(packings):
         raise ConfigError(f"{spec!r}: packing {k} does not exist; {path!r} holds "
                           f"{len(packings)} packings (0..{len(packings) - 1})")
     return packings[k]
+
+
+def shipped_packings() -> dict[str, Path]:
+    """The ``packings.json`` files shipped as package data, by folder (``"N6"``, ``"N7"``)."""
+    root = files("multiscale") / "data" / "packings"
+    found = {}
+    for folder in sorted(root.iterdir(), key=lambda t: t.name):
+        candidate = folder / "packings.json"
+        if candidate.is_file():
+            found[folder.name] = Path(str(candidate))
+    return found
+
+
+def resolve_packings_path(path: str | Path) -> Path:
+    """``path`` if it exists, else the shipped file of a relative ``.../packings/NK/packings.json``.
+
+    Raises
+    ------
+    ConfigError
+        if ``path`` does not exist and names no shipped file.
+    """
+    candidate = Path(path)
+    if candidate.exists() or candidate.is_absolute():
+        return candidate
+    parts = candidate.parts
+    if len(parts) >= 3 and parts[-3] == "packings" and parts[-1] == "packings.json":
+        shipped = shipped_packings()
+        if parts[-2] in shipped:
+            log.info("%s: reading the shipped %s", path, shipped[parts[-2]])
+            return shipped[parts[-2]]
+        raise ConfigError(
+            f"packings file {str(path)!r} does not exist, and the package ships only "
+            f"{', '.join(f'packings/{n}/packings.json' for n in shipped)}; write one with "
+            "'multiscale enumerate ... --out DIR'")
+    return candidate

@@ -24,13 +24,16 @@ import logging
 import math
 import re
 from dataclasses import asdict, dataclass
-from importlib.resources import files
-from pathlib import Path
 
 import numpy as np
 
 from multiscale._validate import integer_at_least, positive
-from multiscale.dem.packing import Packing, read_packings
+from multiscale.dem.packing import (
+    Packing,
+    read_packings,
+    resolve_packings_path,
+    shipped_packings,
+)
 from multiscale.errors import ConfigError, ConvergenceError, ParameterError
 from multiscale.geometry import Ring
 
@@ -151,41 +154,6 @@ def _split_packing_spec(spec: str) -> tuple[str, int]:
         raise ParameterError(f"fill {spec!r}: the packing index {index!r} is not an integer; "
                              "give PATH/packings.json:K with K = 0 for the densest")
     return spec, 0
-
-
-def shipped_packings() -> dict[str, Path]:
-    """The ``packings.json`` files shipped as package data, by folder (``"N6"``, ``"N7"``)."""
-    root = files("multiscale") / "data" / "packings"
-    found = {}
-    for folder in sorted(root.iterdir(), key=lambda t: t.name):
-        candidate = folder / "packings.json"
-        if candidate.is_file():
-            found[folder.name] = Path(str(candidate))
-    return found
-
-
-def resolve_packings_path(path: str | Path) -> Path:
-    """``path`` if it exists, else the shipped file of a relative ``.../packings/NK/packings.json``.
-
-    Raises
-    ------
-    ConfigError
-        if ``path`` does not exist and names no shipped file.
-    """
-    candidate = Path(path)
-    if candidate.exists() or candidate.is_absolute():
-        return candidate
-    parts = candidate.parts
-    if len(parts) >= 3 and parts[-3] == "packings" and parts[-1] == "packings.json":
-        shipped = shipped_packings()
-        if parts[-2] in shipped:
-            log.info("fill %s: reading the shipped %s", path, shipped[parts[-2]])
-            return shipped[parts[-2]]
-        raise ConfigError(
-            f"packings file {str(path)!r} does not exist, and the package ships only "
-            f"{', '.join(f'packings/{n}/packings.json' for n in shipped)}; write one with "
-            "'multiscale enumerate ... --out DIR'")
-    return candidate
 
 
 def packing_on_cell(ring: Ring, packing: Packing, k: int) -> np.ndarray:

@@ -9,7 +9,13 @@ import numpy as np
 import pytest
 
 from multiscale import ConfigError
-from multiscale.dem.packing import Packing, packing_from_spec, read_packings, write_packings
+from multiscale.dem.packing import (
+    Packing,
+    packing_from_spec,
+    read_packings,
+    shipped_packings,
+    write_packings,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -109,3 +115,12 @@ def test_cli_show_refuses_a_negative_radius_in_one_line(tmp_path):
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1
     assert "entry 0 of" in proc.stderr and "'radii_mm'" in proc.stderr
     assert not (tmp_path / "gallery.png").exists()
+
+
+def test_a_shipped_packings_path_resolves_from_any_directory(tmp_path, monkeypatch):
+    """The study files' and README's ``studies/packings/N7/packings.json:0`` reads the one
+    stored copy (package data) wherever the command runs, e.g. ``multiscale export --fill``."""
+    monkeypatch.chdir(tmp_path)
+    packing = packing_from_spec("studies/packings/N7/packings.json:0")
+    assert packing.n_disks == 7
+    assert packing.phi == read_packings(shipped_packings()["N7"])[0].phi
