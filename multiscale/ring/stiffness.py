@@ -15,7 +15,8 @@ __all__ = ["Stiffness"]
 
 #: The positive fields and their units, as named in error messages.
 _POSITIVE = (("k_pp_n_per_mm", "N/mm"), ("k_pb_n_per_mm", "N/mm"),
-             ("wall_axial_rigidity_n", "N"), ("youngs_modulus_mpa", "MPa"))
+             ("wall_axial_rigidity_n", "N"), ("youngs_modulus_mpa", "MPa"),
+             ("wall_youngs_modulus_mpa", "MPa"))
 
 
 @dataclass(frozen=True)
@@ -25,7 +26,9 @@ class Stiffness:
     Attributes
     ----------
     k_pp_n_per_mm, k_pb_n_per_mm : float
-        Contact stiffness disk-disk and disk-wall (force per overlap).
+        Contact law disk-disk and disk-wall, ``F = k delta^(alpha - 1)`` (delta the
+        overlap, mm): the stiffness (N/mm) of a linear spring (``alpha = 2``), the
+        prefactor (N/mm^(alpha-1)) of the FEM's power law otherwise.
     k_theta_nmm_per_rad : float
         Rotational stiffness of every cell corner (0: free hinges).
     wall_axial_rigidity_n : float
@@ -35,7 +38,19 @@ class Stiffness:
     youngs_modulus_mpa : float
         The particles' E, by which pressures and moduli are normalised.
     alpha : float
-        Contact exponent (2: linear springs, 5/2: Hertz).
+        Exponent of the contact potential ``U ~ delta^alpha`` disk-disk (2: linear
+        springs, 5/2: Hertz; the FEM's power law ``F ~ delta^n`` has ``alpha = n + 1``).
+    alpha_pb : float or None
+        The same for disk-wall contacts (None: ``alpha``).
+    wall_youngs_modulus_mpa : float
+        E of the walls: their bending rigidity is ``E_w h t^3 / 12``.
+    neck_compliance_mm_per_n : float
+        Axial compliance of one hinge neck, mm/N: every wall has one at each end, in
+        series with its prismatic part ``L / (E A)`` (from the FEM's pulled wall,
+        ``(1/k_s - L_s/(E_w t h)) / 2``; 0: walls prismatic to their nodes).
+    wall_contact_n_per_mm : float or None
+        Penalty stiffness of wall-wall contact (force per overlap of the two faces);
+        None: ``k_pb``, a PLA face on a PLA face as stiff as a disk on a wall.
     source : str
         Where the values came from (``"default"``, a file path, ``"parameters"``).
     calibration : Calibration or None
@@ -52,6 +67,10 @@ class Stiffness:
     wall_n_per_mm: float | None = None
     youngs_modulus_mpa: float = PLA_YOUNGS_MPA
     alpha: float = 2.0
+    alpha_pb: float | None = None
+    wall_youngs_modulus_mpa: float = PLA_YOUNGS_MPA
+    wall_contact_n_per_mm: float | None = None
+    neck_compliance_mm_per_n: float = 0.0
     source: str = "parameters"
     calibration: Calibration | None = field(default=None, repr=False, compare=False)
     allow_mismatch: bool = field(default=False, repr=False, compare=False)
@@ -67,20 +86,55 @@ class Stiffness:
         if self.wall_n_per_mm is not None:
             object.__setattr__(self, "wall_n_per_mm",
                                positive("wall_n_per_mm", self.wall_n_per_mm, "N/mm"))
-        alpha = finite_number("alpha", self.alpha)
-        if alpha <= 1.0:
-            raise ParameterError(f"alpha must be > 1, got {alpha!r}")
+        for name in ("alpha", "alpha_pb"):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            value = finite_number(name, value)
+            if value <= 1.0:
+                raise ParameterError(f"{name} must be > 1 (2: linear springs), got {value!r}")
+            object.__setattr__(self, name, value)
+        c = finite_number("neck_compliance_mm_per_n", self.neck_compliance_mm_per_n)
+        if c < 0.0:
+            raise ParameterError(f"neck_compliance_mm_per_n must be >= 0 mm/N, got {c!r}")
+        object.__setattr__(self, "neck_compliance_mm_per_n", c)
+        if self.wall_contact_n_per_mm is not None:
+            object.__setattr__(self, "wall_contact_n_per_mm",
+                               positive("wall_contact_n_per_mm", self.wall_contact_n_per_mm,
+                                        "N/mm"))
+
+    @property
+    def disk_wall_alpha(self) -> float:
+        """Exponent of the disk-wall contact potential."""
+        return self.alpha if self.alpha_pb is None else self.alpha_pb
+
+    @property
+    def k_ww_n_per_mm(self) -> float:
+        """Penalty stiffness of wall-wall contact, N/mm."""
+        return self.k_pb_n_per_mm if self.wall_contact_n_per_mm is None \
+            else self.wall_contact_n_per_mm
+
+    def bending_rigidity_nmm2(self, wall_thickness_mm: float, height_mm: float) -> float:
+        """E_w I of a wall, ``E_w h t^3 / 12``, N mm^2."""
+        return self.wall_youngs_modulus_mpa * height_mm * wall_thickness_mm**3 / 12.0
 
     @classmethod
     def from_calibration(cls, calibration: Calibration, source: str | None = None,
                          allow_mismatch: bool = False, **overrides) -> Stiffness:
         """The stiffnesses of a calibration record; keyword overrides (not None) win."""
+        c = calibration
+        bar = c.wall_youngs_modulus_mpa * c.wall_thickness_mm * c.thickness_mm  # E_w t h
+        # the pulled wall (length L_s, a neck at each end): 1/k_s = L_s/(E_w t h) + 2 c_neck
+        neck = max(0.0, 0.5 * (1.0 / c.k_s_n_per_mm - c.k_s_length_mm / bar))
+        if neck < 1e-9 * c.k_s_length_mm / bar:  # a record of prismatic walls (closed forms)
+            neck, bar = 0.0, c.wall_axial_rigidity_n
         values = dict(
             calibration=calibration, allow_mismatch=bool(allow_mismatch),
             k_pp_n_per_mm=calibration.k_pp_n_per_mm, k_pb_n_per_mm=calibration.k_pb_n_per_mm,
             k_theta_nmm_per_rad=calibration.k_theta_nmm_per_rad,
-            wall_axial_rigidity_n=calibration.wall_axial_rigidity_n,
+            wall_axial_rigidity_n=bar, neck_compliance_mm_per_n=neck,
             youngs_modulus_mpa=calibration.particle_youngs_modulus_mpa,
+            wall_youngs_modulus_mpa=calibration.wall_youngs_modulus_mpa,
             source=source or calibration.source,
         )
         values.update({k: v for k, v in overrides.items() if v is not None})
@@ -102,12 +156,18 @@ class Stiffness:
         return cls.from_calibration(Calibration.from_json(path), source=str(path),
                                     allow_mismatch=allow_mismatch, **overrides)
 
-    def bond_stiffness(self, lengths_mm) -> np.ndarray:
-        """Axial stiffness of bonds of the given rest lengths, N/mm."""
+    def bond_stiffness(self, lengths_mm, necks=0) -> np.ndarray:
+        """Axial stiffness of bonds of the given rest lengths, N/mm.
+
+        ``necks`` (per bond, 0, 1 or 2): hinge necks in series with the bond, each of
+        compliance :attr:`neck_compliance_mm_per_n`.
+        """
         lengths = np.asarray(lengths_mm, dtype=float)
         if self.wall_n_per_mm is not None:
             return np.full_like(lengths, self.wall_n_per_mm)
-        return self.wall_axial_rigidity_n / lengths
+        compliance = lengths / self.wall_axial_rigidity_n \
+            + np.asarray(necks, dtype=float) * self.neck_compliance_mm_per_n
+        return 1.0 / compliance
 
     def to_dict(self) -> dict:
         """Plain data of the stiffnesses (the record they came from is named by ``source``)."""
