@@ -165,9 +165,9 @@ class Stiffness:
         lengths = np.asarray(lengths_mm, dtype=float)
         if self.wall_n_per_mm is not None:
             return np.full_like(lengths, self.wall_n_per_mm)
-        compliance = lengths / self.wall_axial_rigidity_n \
-            + np.asarray(necks, dtype=float) * self.neck_compliance_mm_per_n
-        return 1.0 / compliance
+        k = self.wall_axial_rigidity_n / lengths
+        necks = np.asarray(necks, dtype=float) * self.neck_compliance_mm_per_n
+        return np.where(necks > 0.0, 1.0 / (1.0 / k + necks), k)
 
     def to_dict(self) -> dict:
         """Plain data of the stiffnesses (the record they came from is named by ``source``)."""
