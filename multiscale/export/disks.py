@@ -17,12 +17,12 @@ import numpy as np
 from multiscale._validate import nonnegative_length, positive_length
 from multiscale.dem.packing import Packing
 from multiscale.errors import ConfigError, GeometryError, ParameterError
-from multiscale.geometry import Ring
+from multiscale.geometry import DISK_CLEARANCE_MM, Ring
 
 __all__ = ["DEFAULT_CLEARANCE_MM", "DiskFill"]
 
-#: Diameter clearance of a printed disk, mm.
-DEFAULT_CLEARANCE_MM = 0.3
+#: Diameter clearance of a printed disk, mm (:data:`multiscale.geometry.DISK_CLEARANCE_MM`).
+DEFAULT_CLEARANCE_MM = DISK_CLEARANCE_MM
 #: A packing's disk may cross its cell's free region by this much (jammed contacts), mm.
 _CONTACT_TOL_MM = 1e-3
 

@@ -34,7 +34,13 @@ import numpy as np
 from multiscale._validate import nonnegative_length, positive_length
 from multiscale.errors import GeometryError
 
-__all__ = ["Arc", "Hinge", "Line", "Outline", "hub_radii", "smallest_offsets"]
+__all__ = ["DISK_CLEARANCE_MM", "Arc", "Hinge", "Line", "Outline", "hub_radii",
+           "smallest_offsets"]
+
+#: Diameter clearance of a printed disk, mm: disks are printed this much smaller than
+#: the packing's, so that a jammed packing goes into its printed cell (the export) and
+#: the ring model places them so (:class:`multiscale.ring.structure.AsBuilt`).
+DISK_CLEARANCE_MM = 0.3
 
 #: Notches must clear the node's other walls by this far past the wall face (times t).
 _OVERCUT = 0.05

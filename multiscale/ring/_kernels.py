@@ -5,15 +5,18 @@ the wall nodes first, then the disk centres. The energy is
 
 .. math::
 
-    \Pi = \sum_b \tfrac12 k_b (L_b - L_b^0)^2
-        + \sum_j \tfrac12 k_\theta (\theta_j - \theta_j^0)^2
-        + \sum_{c} \tfrac{\epsilon_c}{\alpha} \xi_c^\alpha
+    \Pi = \sum_s \tfrac12 k_s (\ell_s - \ell^0_s)^2
+        + \sum_j \tfrac12 k_j (\theta_j - \theta_j^0)^2
+        + \sum_{c} \tfrac{\epsilon_c}{\alpha_c} \xi_c^{\alpha_c}
+        + \sum_{w} \tfrac12 k_{ww} (t - d_w)^2
         + P h A_{out} + T\,\mathrm{perimeter}(\mathrm{hull}) - \sum_i F_i\cdot x_i
 
-(bonds, corner hinges, disk-disk and disk-wall contacts with per-pair energy
-scales, hydrostatic pressure, cord, dead shear forces). The corner angle is
-:math:`\theta = \operatorname{atan2}(a \times b, a\cdot b)` of the two bonds
-:math:`a = x_p - x_i`, :math:`b = x_q - x_i`, well defined for any angle;
+(wall segments, angle springs: the flexure hinges and the walls' bending, disk-disk
+and disk-wall contacts with per-pair energy scales, wall-wall contacts
+(:mod:`multiscale.ring._wall_contact`), hydrostatic pressure, cord, dead shear
+forces); displacement-driven grips remove the force along their direction. The
+angle is :math:`\theta = \operatorname{atan2}(a \times b, a\cdot b)` of the two
+segments :math:`a = x_p - x_i`, :math:`b = x_q - x_i`, well defined for any angle;
 :math:`\theta - \theta^0` is wrapped to :math:`(-\pi, \pi]`.
 
 The kernels are private: :mod:`multiscale.ring.model` binds the fixed arrays
@@ -36,10 +39,15 @@ from multiscale.dem.potentials import (
     point_wall,
     repulsive_contact,
 )
+from multiscale.ring._wall_contact import wall_contact_energy
 
-# indices of the energy parts
-BOND, HINGE, CONTACT, PRESSURE, CORD, SHEAR = range(6)
-N_PARTS = 6
+# indices of the energy parts; the buffer has one more entry, the Verlet flag
+BOND, HINGE, BENDING, CONTACT, WALL, PRESSURE, CORD, SHEAR = range(8)
+N_PARTS = 8
+#: ``parts[REBUILD] == 1``: a wall node moved more than half the skin since the wall
+#: contact list was built (the forces were zeroed, see :func:`ring_energy_forces`).
+REBUILD = 8
+PARTS_BUFFER = 9
 
 
 @njit(cache=True)
@@ -74,9 +82,11 @@ def convex_hull(points):
 
 
 @njit(cache=True)
-def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_theta,
-                       radii, half_t, pp, eps_pp, pw, eps_pw, alpha,
-                       outer, p_h, tension, load_nodes, load_forces, load_ref, free, parts):
+def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joint, n_hinges,
+                       radii, half_t, pp, eps_pp, alpha_pp, pw, eps_pw, alpha_pw,
+                       ww, k_ww, wall_t, x_ref, max_move2,
+                       outer, p_h, tension, load_nodes, load_forces, load_ref,
+                       slide_nodes, slide_dirs, free, parts):
     """Energy of the ring at ``x``; forces added to ``f`` (give zeros), parts into ``parts``.
 
     After ``x, f`` come the fields of a :class:`RingSystem`, in order: this is the
@@ -86,16 +96,35 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_the
     ----------
     x : (n_nodes + n_disks, 2)
     bonds : (B, 2) int, rest, k_bond : (B,)
-    joints : (J, 3) int rows ``(node, previous, next)``; theta0 : (J,); k_theta : float
+        Wall segments.
+    joints : (J, 3) int rows ``(node, previous, next)``; theta0, k_joint : (J,)
+        Angle springs: the first ``n_hinges`` are the hinges, the rest wall bending.
     radii : (n_disks,); half_t : half wall thickness
-    pp : (P, 2) disk pairs, eps_pp : (P,); pw : (Q, 2) (disk, bond), eps_pw : (Q,)
+    pp : (P, 2) disk pairs, eps_pp : (P,), alpha_pp; pw : (Q, 2) (disk, bond), eps_pw, alpha_pw
+    ww : (W, 2) (node, segment) wall-contact candidates, k_ww, wall_t (the thickness)
+    x_ref : (n_nodes, 2) wall nodes when ``ww`` was listed; max_move2 : (skin / 2)^2
     outer : (M,) node indices of the outer wall, counter-clockwise
     p_h : pressure times height (N/mm); tension : cord tension (N)
     load_nodes : (K,) int, load_forces : (K, 2), load_ref : (K, 2) dead forces
+    slide_nodes : (L,) int, slide_dirs : (L, 2) unit vectors along which those nodes
+        cannot move (their force along it is removed: a displacement-driven grip)
     free : (n_nodes + n_disks,) float, 1 for a free row, 0 for a fixed one
+    parts : (PARTS_BUFFER,)
+
+    If a wall node is farther than ``sqrt(max_move2)`` from ``x_ref`` the wall-contact
+    list may miss a contact: the forces are left at zero, ``parts[REBUILD]`` is set and
+    the energy is 0, so that FIRE stops at once (as if converged) and the driver
+    (:func:`multiscale.ring.relax.relax`) lists the candidates again and goes on.
     """
     parts[:] = 0.0
-    # bonds
+    if ww.shape[0] > 0 or max_move2 < np.inf:
+        for i in range(x_ref.shape[0]):
+            dx = x[i, 0] - x_ref[i, 0]
+            dy = x[i, 1] - x_ref[i, 1]
+            if dx * dx + dy * dy > max_move2:
+                parts[REBUILD] = 1.0
+                return 0.0
+    # wall segments: axial springs
     for b in range(bonds.shape[0]):
         i, j = bonds[b, 0], bonds[b, 1]
         dx = x[j, 0] - x[i, 0]
@@ -109,37 +138,39 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_the
             f[i, 1] += g * dy
             f[j, 0] -= g * dx
             f[j, 1] -= g * dy
-    # corner hinges
-    if k_theta > 0.0:
-        for c in range(joints.shape[0]):
-            i, p, q = joints[c, 0], joints[c, 1], joints[c, 2]
-            ax = x[p, 0] - x[i, 0]
-            ay = x[p, 1] - x[i, 1]
-            bx = x[q, 0] - x[i, 0]
-            by = x[q, 1] - x[i, 1]
-            cr = ax * by - ay * bx
-            dt = ax * bx + ay * by
-            theta = np.arctan2(cr, dt)
-            d = theta - theta0[c]
-            while d > np.pi:
-                d -= 2.0 * np.pi
-            while d <= -np.pi:
-                d += 2.0 * np.pi
-            parts[HINGE] += 0.5 * k_theta * d * d
-            n2 = cr * cr + dt * dt
-            if n2 <= 0.0:
-                continue
-            m = -k_theta * d / n2  # force = -k d dtheta/dx
-            gax = dt * by - cr * bx
-            gay = -dt * bx - cr * by
-            gbx = -dt * ay - cr * ax
-            gby = dt * ax - cr * ay
-            f[p, 0] += m * gax
-            f[p, 1] += m * gay
-            f[q, 0] += m * gbx
-            f[q, 1] += m * gby
-            f[i, 0] -= m * (gax + gbx)
-            f[i, 1] -= m * (gay + gby)
+    # angle springs: hinges, then wall bending
+    for c in range(joints.shape[0]):
+        k = k_joint[c]
+        if k == 0.0:
+            continue
+        i, p, q = joints[c, 0], joints[c, 1], joints[c, 2]
+        ax = x[p, 0] - x[i, 0]
+        ay = x[p, 1] - x[i, 1]
+        bx = x[q, 0] - x[i, 0]
+        by = x[q, 1] - x[i, 1]
+        cr = ax * by - ay * bx
+        dt = ax * bx + ay * by
+        theta = np.arctan2(cr, dt)
+        d = theta - theta0[c]
+        while d > np.pi:
+            d -= 2.0 * np.pi
+        while d <= -np.pi:
+            d += 2.0 * np.pi
+        parts[HINGE if c < n_hinges else BENDING] += 0.5 * k * d * d
+        n2 = cr * cr + dt * dt
+        if n2 <= 0.0:
+            continue
+        m = -k * d / n2  # force = -k d dtheta/dx
+        gax = dt * by - cr * bx
+        gay = -dt * bx - cr * by
+        gbx = -dt * ay - cr * ax
+        gby = dt * ax - cr * ay
+        f[p, 0] += m * gax
+        f[p, 1] += m * gay
+        f[q, 0] += m * gbx
+        f[q, 1] += m * gby
+        f[i, 0] -= m * (gax + gbx)
+        f[i, 1] -= m * (gay + gby)
     # disk-disk contacts
     for c in range(pp.shape[0]):
         j, k = n_nodes + pp[c, 0], n_nodes + pp[c, 1]
@@ -151,7 +182,7 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_the
             continue
         r = np.sqrt(r2)
         xi = 1.0 - r / sigma
-        e, g = repulsive_contact(xi, eps_pp[c], sigma, alpha)
+        e, g = repulsive_contact(xi, eps_pp[c], sigma, alpha_pp)
         parts[CONTACT] += e
         if r > 0.0:
             g /= r
@@ -168,11 +199,14 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_the
         if gap >= radii[d_]:
             continue
         xi = 1.0 - gap / radii[d_]
-        e, g = repulsive_contact(xi, eps_pw[c], radii[d_], alpha)
+        e, g = repulsive_contact(xi, eps_pw[c], radii[d_], alpha_pw)
         parts[CONTACT] += e
         if dist > 0.0:
             g /= dist
             add_wall_force(f, j, f, a, b, s, g * dx, g * dy)
+    # wall-wall contacts
+    if ww.shape[0] > 0:
+        parts[WALL] = wall_contact_energy(x, ww, bonds, wall_t, k_ww, f)
     # hydrostatic pressure: P h A_out
     m_out = outer.shape[0]
     if p_h != 0.0:
@@ -212,6 +246,12 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_the
         f[i, 1] += load_forces[t, 1]
         parts[SHEAR] -= (load_forces[t, 0] * (x[i, 0] - load_ref[t, 0])
                          + load_forces[t, 1] * (x[i, 1] - load_ref[t, 1]))
+    # constraints: sliding grips, then fixed rows
+    for t in range(slide_nodes.shape[0]):
+        i = slide_nodes[t]
+        along = f[i, 0] * slide_dirs[t, 0] + f[i, 1] * slide_dirs[t, 1]
+        f[i, 0] -= along * slide_dirs[t, 0]
+        f[i, 1] -= along * slide_dirs[t, 1]
     for i in range(f.shape[0]):
         f[i, 0] *= free[i]
         f[i, 1] *= free[i]
@@ -223,7 +263,8 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_the
 
 class RingSystem(NamedTuple):
     """The arguments of :func:`ring_energy_forces` after ``x, f``, in its order: the
-    fixed arrays and the buffer ``parts`` (6,) that receives the energy's parts."""
+    fixed arrays and the buffer ``parts`` (PARTS_BUFFER,) that receives the energy's
+    parts (and the Verlet flag)."""
 
     n_nodes: int
     bonds: np.ndarray
@@ -231,20 +272,29 @@ class RingSystem(NamedTuple):
     k_bond: np.ndarray
     joints: np.ndarray
     theta0: np.ndarray
-    k_theta: float
+    k_joint: np.ndarray
+    n_hinges: int
     radii: np.ndarray
     half_t: float
     pp: np.ndarray
     eps_pp: np.ndarray
+    alpha_pp: float
     pw: np.ndarray
     eps_pw: np.ndarray
-    alpha: float
+    alpha_pw: float
+    ww: np.ndarray
+    k_ww: float
+    wall_t: float
+    x_ref: np.ndarray
+    max_move2: float
     outer: np.ndarray
     p_h: float
     tension: float
     load_nodes: np.ndarray
     load_forces: np.ndarray
     load_ref: np.ndarray
+    slide_nodes: np.ndarray
+    slide_dirs: np.ndarray
     free: np.ndarray
     parts: np.ndarray
 
@@ -255,6 +305,8 @@ def ring_fire(system, x, v, f, scalars, params, force_tolerance, max_steps):
 
     The shared loop (:func:`multiscale.dem.fire.fire_loop`): ``v`` and
     ``scalars`` carry the state between calls, so a driver can run in chunks.
+    A run that ends with ``system.parts[REBUILD] == 1`` stopped because the wall
+    contact list must be rebuilt, not because it converged.
     """
     return fire_loop(ring_energy_forces, system, x, v, f, scalars, params, force_tolerance,
                      max_steps)

@@ -30,10 +30,11 @@ __all__ = ["ESCAPE_AMPLITUDE_MM", "MAX_ESCAPES", "check_state", "stiffness_matri
 def check_state(model: RingModel, x, where: str = "", max_overlap: float = 0.5) -> None:
     """Raise :class:`RingCollapseError` for a state that cannot exist.
 
-    Walls (centre-lines) without a common node closer than the wall
-    thickness, a cell polygon that is not simple or has no positive area, a
-    disk whose centre left its cell or that overlaps a wall face by more
-    than ``max_overlap`` of its radius.
+    Walls (centre-lines) without a common node closer than the wall thickness (half
+    of it when walls touch in the model: the contact's penalty lets the faces overlap
+    a little, a centre-line closer than t/2 went through), a cell polygon that is not
+    simple or has no positive area, a disk whose centre left its cell or that overlaps
+    a wall face by more than ``max_overlap`` of its radius.
     """
     x = np.ascontiguousarray(x, dtype=float).reshape(-1, 2)
     a = model._arrays
@@ -44,7 +45,8 @@ def check_state(model: RingModel, x, where: str = "", max_overlap: float = 0.5) 
     if k >= 0:
         raise RingCollapseError(f"{prefix}cell {k} turned inside out or its walls cross "
                                 "(the ring collapsed; the load is beyond what it can carry)")
-    b1, b2, d = kern.closest_walls(x, a["bonds"], model.ring.wall_thickness)
+    t = model.ring.wall_thickness
+    b1, b2, d = kern.closest_walls(x, a["bonds"], 0.5 * t if model.as_built.wall_contact else t)
     if b1 >= 0:
         raise RingCollapseError(
             f"{prefix}walls {b1} and {b2} pass through each other (centre-lines "
@@ -66,9 +68,11 @@ def stiffness_matrix(model: RingModel, x, load: KernelLoad = NO_LOAD, step_mm: f
     Exact up to O(step^2) where the energy is smooth; symmetrised. ``dofs``: the
     flat coordinates (``2 * point + axis``) to keep, e.g. the free ones of a shear
     ramp (the rows of fixed nodes carry no force, so their columns are meaningless);
-    default all. Returns ``(len(dofs), len(dofs))``, N/mm.
+    default all. Returns ``(len(dofs), len(dofs))``, N/mm. The wall-contact list is
+    made once, at ``x``.
     """
     x = np.ascontiguousarray(x, dtype=float).reshape(-1, 2)
+    contacts = model.wall_contacts(x)
     flat = x.reshape(-1)
     keep = np.arange(flat.size) if dofs is None else np.asarray(dofs, dtype=np.int64)
     h = np.zeros((len(keep), len(keep)))
@@ -77,8 +81,8 @@ def stiffness_matrix(model: RingModel, x, load: KernelLoad = NO_LOAD, step_mm: f
         xm = flat.copy()
         xp[i] += step_mm
         xm[i] -= step_mm
-        fp = model.energy_and_forces(xp, load)[2].reshape(-1)[keep]
-        fm = model.energy_and_forces(xm, load)[2].reshape(-1)[keep]
+        fp = model.energy_and_forces(xp, load, contacts)[2].reshape(-1)[keep]
+        fm = model.energy_and_forces(xm, load, contacts)[2].reshape(-1)[keep]
         h[:, col] = -(fp - fm) / (2.0 * step_mm)
     return 0.5 * (h + h.T)
 
@@ -108,6 +112,9 @@ def unstable_mode(model: RingModel, x, kl: KernelLoad,
 
     free = np.ones(len(x), dtype=bool)
     free[np.asarray(kl.fixed, dtype=np.int64)] = False
+    # a grip's nodes are held as if clamped here (their rows lack the force along the
+    # grip): a conservative test, the constrained ring is at least as stable
+    free[np.asarray(kl.slide_nodes, dtype=np.int64)] = False
     dofs = np.flatnonzero(np.repeat(free, 2))
     h = stiffness_matrix(model, x, kl, step_mm=STABILITY_STEP_MM, dofs=dofs)
     w, v = eigh(h, subset_by_index=[0, 0])
@@ -116,9 +123,10 @@ def unstable_mode(model: RingModel, x, kl: KernelLoad,
     mode = np.zeros(x.size)
     mode[dofs] = v[:, 0]
     mode = mode.reshape(-1, 2) / np.abs(v[:, 0]).max()
-    e0 = model.energy_and_forces(x, kl)[0]
-    ep = model.energy_and_forces(x + PROBE_MM * mode, kl)[0]
-    em = model.energy_and_forces(x - PROBE_MM * mode, kl)[0]
+    contacts = model.wall_contacts(x)
+    e0 = model.energy_and_forces(x, kl, contacts)[0]
+    ep = model.energy_and_forces(x + PROBE_MM * mode, kl, contacts)[0]
+    em = model.energy_and_forces(x - PROBE_MM * mode, kl, contacts)[0]
     if (ep + em - 2.0 * e0) / PROBE_MM**2 >= -threshold:
         return None
     return ESCAPE_AMPLITUDE_MM * (mode if ep < em else -mode)

@@ -8,9 +8,14 @@ Every load is a potential added to the ring's energy:
   :math:`+T \times` the hull's perimeter; it presses only where it touches and
   its equivalent pressure is :math:`P = T f/(R h)` (Pashine et al. 2023), with
   :math:`f` the fraction of the outer wall it touches;
-- shear: the two nodes of the bottom cell's middle outer segment are fixed and
-  a dead force :math:`F` (half on each node) acts on the opposite cell's middle
-  outer segment along that segment (tangential), :math:`-F\cdot u`.
+- shear (:class:`ShearSetup`): the nodes of the bottom cell's straight outer wall
+  element (its middle outer wall) are clamped; the opposite cell's straight outer
+  element is driven along its initial tangent :math:`d`. Under displacement control
+  (the default) its nodes' coordinate along :math:`d` is imposed (:math:`u`, the same
+  for all of them) and the rest is free: a grip that slides; the reaction is the force
+  the grip applies along :math:`d`. Under force control a dead force :math:`F`
+  (shared equally by the element's nodes) acts along :math:`d`, potential
+  :math:`-F\cdot u`.
 
 A :class:`Load` is one load state; :func:`bulk_loads` and :func:`shear_loads` make
 the load paths that :func:`multiscale.ring.ramp.quasi_static` applies;
@@ -31,8 +36,8 @@ from multiscale.errors import ParameterError
 if TYPE_CHECKING:
     from multiscale.ring.model import RingModel
 
-__all__ = ["NO_LOAD", "KernelLoad", "Load", "ShearSetup", "bulk_loads", "kernel_load",
-           "shear_loads"]
+__all__ = ["NO_LOAD", "SHEAR_CONTROLS", "KernelLoad", "Load", "ShearSetup", "bulk_loads",
+           "grip_forces", "kernel_load", "shear_loads"]
 
 #: Names that moved to :mod:`multiscale.ring.ramp`, still importable from here.
 _RAMP_NAMES = ("CONTACT_THRESHOLD_N", "Ramp", "StepRecord", "quasi_static")
@@ -40,11 +45,13 @@ _RAMP_NAMES = ("CONTACT_THRESHOLD_N", "Ramp", "StepRecord", "quasi_static")
 
 @dataclass(frozen=True)
 class Load:
-    """One load state: pressure (MPa), cord tension (N), shear force (N)."""
+    """One load state: pressure (MPa), cord tension (N), shear force (N, force control)
+    or imposed shear displacement (mm, displacement control)."""
 
     pressure_mpa: float = 0.0
     cord_tension_n: float = 0.0
     shear_force_n: float = 0.0
+    shear_displacement_mm: float = 0.0
 
     def __post_init__(self):
         for f in fields(self):
@@ -62,12 +69,34 @@ class Load:
             parts.append(f"T = {self.cord_tension_n:.4g} N")
         if self.shear_force_n:
             parts.append(f"F = {self.shear_force_n:.4g} N")
+        if self.shear_displacement_mm:
+            parts.append(f"u = {self.shear_displacement_mm:.4g} mm")
         return ", ".join(parts) or "no load"
+
+
+#: How the shear is driven.
+SHEAR_CONTROLS = ("displacement", "force")
 
 
 @dataclass(frozen=True, eq=False)
 class ShearSetup:
-    """Where the shear acts: fixed and loaded nodes, force direction, reference positions."""
+    """Where and how the shear acts.
+
+    Attributes
+    ----------
+    fixed_cell, loaded_cell : int
+        The clamped (bottom) cell and the driven (top, opposite) cell.
+    fixed_nodes, loaded_nodes : tuple of int
+        The nodes of their straight outer wall elements.
+    direction : (2,) tuple
+        Unit tangent of the driven element at the start (counter-clockwise).
+    reference : tuple of (2,) tuples
+        The driven nodes at the start, mm.
+    axis : (2,) tuple
+        Unit vector from the clamped element's centre to the driven one's.
+    control : str
+        ``"displacement"`` (a sliding grip imposes u) or ``"force"`` (a dead force F).
+    """
 
     fixed_cell: int
     loaded_cell: int
@@ -75,27 +104,54 @@ class ShearSetup:
     loaded_nodes: tuple
     direction: tuple
     reference: tuple
+    axis: tuple = (0.0, 1.0)
+    control: str = "displacement"
 
     @classmethod
-    def at(cls, model: RingModel, x, fixed_cell: int = 0) -> ShearSetup:
+    def at(cls, model: RingModel, x, fixed_cell: int = 0,
+           control: str = "displacement") -> ShearSetup:
         """The shear set-up of ``model`` in state ``x``: cell ``fixed_cell`` at the bottom."""
         ring = model.ring
         if ring.n_cells % 2:
             raise ParameterError(f"shear needs an even number of cells (a cell opposite the "
                                  f"fixed one), got n_cells = {ring.n_cells}")
+        if control not in SHEAR_CONTROLS:
+            raise ParameterError(f"shear control {control!r} is not one of "
+                                 f"{', '.join(SHEAR_CONTROLS)}")
         loaded_cell = (fixed_cell + ring.n_cells // 2) % ring.n_cells
-        fixed = tuple(int(i) for i in ring.bonds[ring.middle_outer_bond(fixed_cell)])
-        loaded = tuple(int(i) for i in ring.bonds[ring.middle_outer_bond(loaded_cell)])
+        walls = model.structure.wall_nodes
+        fixed = tuple(int(i) for i in walls[ring.middle_outer_bond(fixed_cell)])
+        loaded = tuple(int(i) for i in walls[ring.middle_outer_bond(loaded_cell)])
         x = np.asarray(x)
-        d = x[loaded[1]] - x[loaded[0]]
+        d = x[loaded[-1]] - x[loaded[0]]
         d = d / np.linalg.norm(d)
+        axis = x[list(loaded)].mean(axis=0) - x[list(fixed)].mean(axis=0)
+        axis = axis / np.linalg.norm(axis)
         return cls(fixed_cell, loaded_cell, fixed, loaded, tuple(d.tolist()),
-                   tuple(map(tuple, x[list(loaded)].tolist())))
+                   tuple(map(tuple, x[list(loaded)].tolist())), tuple(axis.tolist()), control)
 
     def displacement(self, x) -> float:
-        """Mean displacement of the loaded nodes along the force, mm."""
+        """Mean displacement of the driven nodes along the direction, mm."""
         x = np.asarray(x)[list(self.loaded_nodes)]
         return float(np.mean((x - np.array(self.reference)) @ np.array(self.direction)))
+
+    def impose(self, x, displacement_mm: float) -> np.ndarray:
+        """``x`` with every driven node's coordinate along the direction set to
+        ``displacement_mm`` from its reference (the other coordinates kept)."""
+        x = np.array(x, dtype=float)
+        idx = list(self.loaded_nodes)
+        d = np.array(self.direction)
+        now = (x[idx] - np.array(self.reference)) @ d
+        x[idx] += np.outer(displacement_mm - now, d)
+        return x
+
+    def strain_direction(self) -> np.ndarray:
+        """The unit deviatoric direction of the imposed shear, (2, 2): the symmetric part
+        of ``direction (x) axis`` (a positive displacement gives a positive strain)."""
+        d, n = np.array(self.direction), np.array(self.axis)
+        m = 0.5 * (np.outer(d, n) + np.outer(n, d))
+        m -= 0.5 * np.trace(m) * np.eye(2)
+        return m / np.linalg.norm(m)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -104,7 +160,8 @@ class ShearSetup:
     def from_dict(cls, data: dict) -> ShearSetup:
         return cls(int(data["fixed_cell"]), int(data["loaded_cell"]),
                    tuple(data["fixed_nodes"]), tuple(data["loaded_nodes"]),
-                   tuple(data["direction"]), tuple(map(tuple, data["reference"])))
+                   tuple(data["direction"]), tuple(map(tuple, data["reference"])),
+                   tuple(data.get("axis", (0.0, 1.0))), str(data.get("control", "force")))
 
 
 @dataclass(frozen=True, eq=False)
@@ -125,6 +182,10 @@ class KernelLoad:
         Positions from which the dead forces' displacement is counted, mm.
     fixed : (M,) int array
         Nodes that do not move.
+    slide_nodes : (L,) int array
+        Nodes that cannot move along ``slide_dirs`` (a displacement-driven grip).
+    slide_dirs : (L, 2) array
+        Unit vectors.
     """
 
     p_h: float = 0.0
@@ -133,6 +194,8 @@ class KernelLoad:
     forces: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     reference: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     fixed: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    slide_nodes: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    slide_dirs: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
 
 
 #: The kernel arrays of no load (the default of the energy, relaxation and Hessian).
@@ -143,15 +206,41 @@ def kernel_load(model: RingModel, load: Load, shear: ShearSetup | None = None) -
     """The arrays of ``load`` for the compiled kernels."""
     p_h = load.pressure_mpa * model.height_mm
     if shear is None:
-        if load.shear_force_n:
-            raise ParameterError("a shear force needs a ShearSetup (fixed and loaded nodes)")
+        if load.shear_force_n or load.shear_displacement_mm:
+            raise ParameterError("a shear load needs a ShearSetup (clamped and driven nodes)")
         return KernelLoad(p_h=p_h, tension=load.cord_tension_n)
+    fixed = np.array(shear.fixed_nodes, dtype=np.int64)
+    loaded = np.array(shear.loaded_nodes, dtype=np.int64)
     d = np.array(shear.direction)
-    forces = np.tile(0.5 * load.shear_force_n * d, (2, 1))
-    return KernelLoad(p_h=p_h, tension=load.cord_tension_n,
-                      nodes=np.array(shear.loaded_nodes, dtype=np.int64), forces=forces,
-                      reference=np.array(shear.reference, dtype=float),
-                      fixed=np.array(shear.fixed_nodes, dtype=np.int64))
+    if shear.control == "displacement":
+        if load.shear_force_n:
+            raise ParameterError("a displacement-controlled shear takes shear_displacement_mm, "
+                                 f"not a force (got {load.shear_force_n:g} N)")
+        return KernelLoad(p_h=p_h, tension=load.cord_tension_n, fixed=fixed,
+                          slide_nodes=loaded, slide_dirs=np.tile(d, (len(loaded), 1)))
+    if load.shear_displacement_mm:
+        raise ParameterError("a force-controlled shear takes shear_force_n, not a displacement")
+    forces = np.tile(load.shear_force_n / len(loaded) * d, (len(loaded), 1))
+    return KernelLoad(p_h=p_h, tension=load.cord_tension_n, nodes=loaded, forces=forces,
+                      reference=np.array(shear.reference, dtype=float), fixed=fixed)
+
+
+def grip_forces(model: RingModel, x, load: Load, shear: ShearSetup, contacts=None
+                ) -> tuple[float, np.ndarray]:
+    """``(reaction, clamp)``: the force the driven grip applies along the direction (N) and
+    the force vector the clamp applies (N), at ``x`` under ``load``.
+
+    Both are minus the ring's internal forces and the cord's or pressure's on those
+    nodes (equilibrium of each node, the grip's own dead force left out). The cord and
+    a pressure are self-balanced, so with no other support
+    ``reaction + clamp . direction = 0`` (the test of the set-up).
+    """
+    kl = KernelLoad(p_h=load.pressure_mpa * model.height_mm, tension=load.cord_tension_n)
+    f = model.energy_and_forces(x, kl, contacts)[2]
+    d = np.array(shear.direction)
+    reaction = -float(np.sum(f[list(shear.loaded_nodes)] @ d))
+    clamp = -np.sum(f[list(shear.fixed_nodes)], axis=0)
+    return reaction, clamp
 
 
 def bulk_loads(maximum: float, n_steps: int, unload: bool = True, kind: str = "pressure",

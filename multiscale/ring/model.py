@@ -1,12 +1,18 @@
-r"""The whole ring in the DEM: wall bonds, corner hinges, disks (DESIGN.md section 3).
+r"""The whole ring in the DEM: walls as beams, flexure hinges, disks (DESIGN.md section 3).
 
 A :class:`RingModel` binds a :class:`multiscale.geometry.Ring`, the disks that
-fill its cells (:class:`multiscale.ring.fill.Fill`) and the stiffnesses
-(:class:`multiscale.ring.stiffness.Stiffness`):
+fill its cells (:class:`multiscale.ring.fill.Fill`), the stiffnesses
+(:class:`multiscale.ring.stiffness.Stiffness`) and how the ring is built
+(:class:`multiscale.ring.structure.AsBuilt`):
 
-- every wall is an axial spring :math:`k_b = E A / L^0_b` between its nodes;
-- every cell corner carries a rotational spring :math:`k_\theta` on its angle
-  (:math:`k_\theta = 0` are the paper's free hinges);
+- every wall is a beam of segments (:class:`multiscale.ring.structure.WallStructure`):
+  axial springs :math:`k_s = 1/(\ell_s/(E_w t h) + n_s c_{neck})` (the hinge necks at
+  the wall's ends in series) and angle springs :math:`E_w I/\bar\ell` between
+  segments; walls touch each other (:mod:`multiscale.ring._wall_contact`);
+- every cell corner carries a rotational spring :math:`k_\theta` on its angle, the
+  printed flexure hinge (:math:`k_\theta = 0` are the paper's free hinges);
+- the stress-free geometry is the as-built one (a seeded imperfection of the nodes,
+  rest lengths and angles follow it) and disks are printed smaller by a clearance;
 - disks interact with the disks and walls of their own cell only, through the
   linear springs :math:`U = \tfrac{\epsilon}{2}(1 - r/\sigma)^2` with
   :math:`\epsilon = k_{pp}\sigma^2` per disk pair (so the force is
@@ -14,8 +20,10 @@ fill its cells (:class:`multiscale.ring.fill.Fill`) and the stiffnesses
   :math:`\epsilon = k_{pb} R^2` per disk-wall pair; walls have the ring's
   thickness ``t`` (the disk sees the face at ``t/2`` from the centre-line).
 
-The state is one array ``x`` (n_nodes + n_disks, 2), mm: the wall nodes
-(:attr:`multiscale.geometry.Ring.nodes` numbering) then the disk centres.
+The state is one array ``x`` (n_nodes + n_disks, 2), mm: the wall nodes (the ring's
+nodes in :attr:`multiscale.geometry.Ring.nodes` numbering, then the beams' interior
+nodes) then the disk centres. :meth:`AsBuilt.ideal` gives the model of hinged bars
+on the perfect ring (one axial bond per wall, no bending, no wall contact).
 Loads (:mod:`multiscale.ring.loads`) enter the energy as potentials;
 :meth:`RingModel.relax` (:mod:`multiscale.ring.relax`) minimises with a compiled
 FIRE 2.0 loop, :meth:`RingModel.check` and :meth:`RingModel.stiffness_matrix`
@@ -24,41 +32,58 @@ FIRE 2.0 loop, :meth:`RingModel.check` and :meth:`RingModel.stiffness_matrix`
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
 
 from multiscale.calibration import check_applies
+from multiscale.errors import ParameterError
 from multiscale.geometry import Ring
 from multiscale.geometry.polygon import polygon_area
 from multiscale.ring import _kernels as kern
+from multiscale.ring._wall_contact import wall_pairs
 from multiscale.ring.checks import check_state, stiffness_matrix
 from multiscale.ring.fill import Fill, fill_disks, packing_on_cell
 from multiscale.ring.loads import NO_LOAD, KernelLoad
 from multiscale.ring.relax import FORCE_TOLERANCE_N, Relaxation, relax
 from multiscale.ring.stiffness import Stiffness
+from multiscale.ring.structure import AsBuilt, WallStructure
 
 __all__ = ["PART_NAMES", "RingModel"]
 # also importable from here, as before the ring package was split: the names other code
 # imports from this module
-__all__ += ["FORCE_TOLERANCE_N", "Fill", "KernelLoad", "Relaxation", "Stiffness",
+__all__ += ["AsBuilt", "FORCE_TOLERANCE_N", "Fill", "KernelLoad", "Relaxation", "Stiffness",
             "packing_on_cell"]
 
 #: Names of the energy parts, in the order of :attr:`Relaxation.parts`.
-PART_NAMES = ("bond", "hinge", "contact", "pressure", "cord", "shear")
+PART_NAMES = ("bond", "hinge", "bending", "contact", "wall_contact", "pressure", "cord",
+              "shear")
+#: Verlet skin of the wall-contact list, mm: candidates within ``t + skin``, listed again
+#: when a wall node has moved by more than half of it.
+WALL_SKIN_MM = 2.0
 
 
 # ----------------------------------------------------------------------- model
 @dataclass(frozen=True, eq=False)
+class WallContacts:
+    """A Verlet list of wall-wall contact candidates: (node, segment) pairs, and the
+    wall nodes' positions when it was made."""
+
+    pairs: np.ndarray
+    reference: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
 class RingModel:
-    """A ring with its disks and stiffnesses; build with :meth:`build`.
+    """A ring with its disks and stiffnesses, as built; make with :meth:`build`.
 
     Attributes
     ----------
     ring : Ring
     stiffness : Stiffness
     radii_mm : (D,) array
+        The disks' radii as printed (the fill's minus half the clearance).
     disk_cells : (D,) int array
         The cell of each disk.
     disk_positions_mm : (D, 2) array
@@ -66,34 +91,56 @@ class RingModel:
     fill : Fill
     cell_seeds : tuple of int
         The seed of each cell for random fills (empty otherwise).
+    as_built : AsBuilt
+    structure : WallStructure
+        The walls as beams in their stress-free (as-built) state.
     """
 
     ring: Ring
     stiffness: Stiffness
-    radii_mm: np.ndarray
-    disk_cells: np.ndarray
-    disk_positions_mm: np.ndarray
-    fill: Fill = Fill("empty")
-    cell_seeds: tuple = ()
+    radii_mm: np.ndarray = field(repr=False)
+    disk_cells: np.ndarray = field(repr=False)
+    disk_positions_mm: np.ndarray = field(repr=False)
+    fill: Fill
+    cell_seeds: tuple = field(repr=False)
+    as_built: AsBuilt
+    structure: WallStructure = field(repr=False)
 
     @classmethod
     def build(cls, ring: Ring | None = None, fill: Fill | str = "empty",
-              stiffness: Stiffness | None = None, seed: int = 0) -> RingModel:
-        """The model of ``ring`` filled by ``fill`` (a :class:`Fill` or its short form)."""
+              stiffness=None, seed: int = 0, as_built: AsBuilt | None = None) -> RingModel:
+        """The model of ``ring`` filled by ``fill`` (a :class:`Fill` or its short form).
+
+        ``stiffness``: a :class:`Stiffness`, or a choice with a ``resolve(ring,
+        disk_diameters_mm)`` method (:class:`multiscale.ring.calibrated.StiffnessChoice`,
+        resolved for the disks as printed); default: the FEM calibration of the ring's
+        own parts. ``seed`` seeds random fills; ``as_built`` (default :class:`AsBuilt`)
+        the beams, the imperfection (its own seed) and the clearance.
+        """
         ring = Ring() if ring is None else ring
         if isinstance(fill, str):
             fill = Fill.parse(fill, seed=seed)
-        stiffness = Stiffness.default() if stiffness is None else stiffness
+        as_built = AsBuilt() if as_built is None else as_built
         disks = fill_disks(ring, fill)
-        check_applies(stiffness.calibration, ring, 2.0 * disks.radii_mm,
+        radii = np.asarray(disks.radii_mm, dtype=float) - 0.5 * as_built.disk_clearance_mm
+        if len(radii) and radii.min() <= 0.0:
+            raise ParameterError(
+                f"disk_clearance_mm = {as_built.disk_clearance_mm:g} mm is not smaller than the "
+                f"smallest disk ({2 * disks.radii_mm.min():.3g} mm); use a smaller clearance")
+        stiffness = _default_stiffness() if stiffness is None else stiffness
+        if not isinstance(stiffness, Stiffness):
+            stiffness = stiffness.resolve(ring, 2.0 * radii)
+        check_applies(stiffness.calibration, ring, 2.0 * radii,  # the disks as printed
                       allow_mismatch=stiffness.allow_mismatch)
-        return cls(ring, stiffness, disks.radii_mm, disks.cells, disks.positions_mm, fill,
-                   disks.cell_seeds)
+        structure = WallStructure.build(ring, as_built.segment_length_mm, as_built.imperfection)
+        return cls(ring, stiffness, radii, disks.cells, disks.positions_mm, fill,
+                   disks.cell_seeds, as_built, structure)
 
     # ------------------------------------------------------------- counts
     @property
     def n_nodes(self) -> int:
-        return self.ring.n_nodes
+        """Wall nodes: the ring's and the beams' interior nodes."""
+        return self.structure.n_nodes
 
     @property
     def n_disks(self) -> int:
@@ -103,70 +150,115 @@ class RingModel:
     def height_mm(self) -> float:
         return self.ring.height
 
+    @property
+    def bonds(self) -> np.ndarray:
+        """The wall segments, (S, 2) node indices."""
+        return self.structure.bonds
+
+    @property
+    def cavity_nodes(self) -> np.ndarray:
+        """The inner wall's nodes, counter-clockwise: the cavity's boundary."""
+        return self.structure.cavity_loop
+
+    @property
+    def outer_nodes(self) -> np.ndarray:
+        """The outer wall's nodes, counter-clockwise."""
+        return self.structure.outer_loop
+
     def initial_state(self) -> np.ndarray:
-        """Nodes at the ring's design positions and the disks of the fill, (N + D, 2)."""
-        return np.vstack([self.ring.nodes, self.disk_positions_mm.reshape(-1, 2)])
+        """The stress-free (as-built) nodes and the disks of the fill, (N + D, 2)."""
+        return np.vstack([self.structure.rest_nodes_mm, self.disk_positions_mm.reshape(-1, 2)])
 
     # --------------------------------------------------------- kernel arrays
     @cached_property
     def _arrays(self) -> dict:
-        ring, st = self.ring, self.stiffness
-        bonds = np.ascontiguousarray(ring.bonds, dtype=np.int64)
-        rest = np.ascontiguousarray(ring.bond_lengths, dtype=float)
-        joints = np.ascontiguousarray(ring.joints[:, 1:4], dtype=np.int64)
-        x0 = ring.nodes
-        a = x0[joints[:, 1]] - x0[joints[:, 0]]
-        b = x0[joints[:, 2]] - x0[joints[:, 0]]
-        theta0 = np.arctan2(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], np.sum(a * b, axis=1))
+        ring, st, walls = self.ring, self.stiffness, self.structure
+        bonds = np.ascontiguousarray(walls.bonds, dtype=np.int64)
+        rest = np.ascontiguousarray(walls.rest_lengths_mm, dtype=float)
+        necks = np.sum(bonds < ring.n_nodes, axis=1)
+        joints = np.ascontiguousarray(walls.joints, dtype=np.int64)
+        ei = st.bending_rigidity_nmm2(ring.wall_thickness, ring.height)
+        k_joint = walls.joint_stiffness(st.k_theta_nmm_per_rad, ei)
         pp, pw = [], []
         for k in range(ring.n_cells):
             disks = np.flatnonzero(self.disk_cells == k)
             j, i = np.triu_indices(len(disks), 1)
             pp.append(np.stack([disks[j], disks[i]], axis=1))
-            walls = np.array(ring.cell_bonds[k], dtype=np.int64)
-            d, w = np.meshgrid(disks, walls, indexing="ij")
+            segments = np.concatenate([walls.segments_of_wall(w) for w in ring.cell_bonds[k]])
+            d, w = np.meshgrid(disks, segments, indexing="ij")
             pw.append(np.stack([d.ravel(), w.ravel()], axis=1))
         pp = np.ascontiguousarray(np.vstack(pp) if pp else np.zeros((0, 2)), dtype=np.int64)
         pw = np.ascontiguousarray(np.vstack(pw) if pw else np.zeros((0, 2)), dtype=np.int64)
         r = self.radii_mm
         sigma = r[pp[:, 0]] + r[pp[:, 1]] if len(pp) else np.zeros(0)
-        eps_pp = st.k_pp_n_per_mm * sigma**2
-        eps_pw = st.k_pb_n_per_mm * r[pw[:, 0]] ** 2 if len(pw) else np.zeros(0)
-        loops = np.array(ring.cell_nodes, dtype=np.int64)
-        outer = np.arange(ring.n_cells, ring.n_nodes, dtype=np.int64)
-        return dict(bonds=bonds, rest=rest, k_bond=st.bond_stiffness(rest), joints=joints,
-                    theta0=theta0, pp=pp, eps_pp=np.ascontiguousarray(eps_pp),
-                    pw=pw, eps_pw=np.ascontiguousarray(eps_pw), loops=loops, outer=outer,
+        eps_pp = st.k_pp_n_per_mm * sigma**st.alpha
+        eps_pw = st.k_pb_n_per_mm * r[pw[:, 0]] ** st.disk_wall_alpha if len(pw) else np.zeros(0)
+        loops = [np.asarray(loop, dtype=np.int64) for loop in walls.cell_loops]
+        if len({len(loop) for loop in loops}) != 1:
+            raise ParameterError("the cells' walls have different numbers of segments; use a "
+                                 "segment length that splits every cell alike")
+        return dict(bonds=bonds, rest=rest, k_bond=st.bond_stiffness(rest, necks),
+                    joints=joints, theta0=np.ascontiguousarray(walls.rest_angles),
+                    k_joint=np.ascontiguousarray(k_joint), pp=pp,
+                    eps_pp=np.ascontiguousarray(eps_pp), pw=pw,
+                    eps_pw=np.ascontiguousarray(eps_pw), loops=np.array(loops),
+                    outer=np.ascontiguousarray(walls.outer_loop, dtype=np.int64),
                     radii=np.ascontiguousarray(r, dtype=float))
 
     @property
     def candidate_pairs(self) -> tuple[np.ndarray, np.ndarray]:
-        """Candidate (disk, disk) and (disk, bond) pairs: only within each cell."""
+        """Candidate (disk, disk) and (disk, segment) pairs: only within each cell."""
         return self._arrays["pp"], self._arrays["pw"]
 
-    def _args(self, load: KernelLoad):
+    def wall_contacts(self, x) -> WallContacts:
+        """The wall-contact candidates at ``x`` (empty when walls do not touch in this model)."""
+        x = np.ascontiguousarray(np.asarray(x, dtype=float).reshape(-1, 2)[: self.n_nodes])
+        if not self.as_built.wall_contact:
+            return WallContacts(np.zeros((0, 2), dtype=np.int64), x.copy())
+        offsets, neighbours = self.structure.node_neighbours
+        pairs = wall_pairs(x, self._arrays["bonds"], offsets, neighbours,
+                           self.ring.wall_thickness + WALL_SKIN_MM)
+        return WallContacts(np.ascontiguousarray(pairs, dtype=np.int64), x.copy())
+
+    def system(self, load: KernelLoad, contacts: WallContacts) -> kern.RingSystem:
+        """The compiled kernels' record of this model under ``load``."""
         a = self._arrays
         free = np.ones(self.n_nodes + self.n_disks)
         free[np.asarray(load.fixed, dtype=np.int64)] = 0.0
-        return (self.n_nodes, a["bonds"], a["rest"], a["k_bond"], a["joints"], a["theta0"],
-                float(self.stiffness.k_theta_nmm_per_rad), a["radii"],
-                0.5 * self.ring.wall_thickness, a["pp"], a["eps_pp"], a["pw"], a["eps_pw"],
-                float(self.stiffness.alpha), a["outer"], float(load.p_h), float(load.tension),
-                np.ascontiguousarray(load.nodes, dtype=np.int64),
-                np.ascontiguousarray(load.forces, dtype=float).reshape(-1, 2),
-                np.ascontiguousarray(load.reference, dtype=float).reshape(-1, 2), free)
+        st = self.stiffness
+        move2 = (0.5 * WALL_SKIN_MM) ** 2 if self.as_built.wall_contact else np.inf
+        return kern.RingSystem(
+            self.n_nodes, a["bonds"], a["rest"], a["k_bond"], a["joints"], a["theta0"],
+            a["k_joint"], self.structure.n_hinges, a["radii"], 0.5 * self.ring.wall_thickness,
+            a["pp"], a["eps_pp"], float(st.alpha), a["pw"], a["eps_pw"],
+            float(st.disk_wall_alpha), contacts.pairs, float(st.k_ww_n_per_mm),
+            float(self.ring.wall_thickness), contacts.reference, float(move2), a["outer"],
+            float(load.p_h), float(load.tension),
+            np.ascontiguousarray(load.nodes, dtype=np.int64),
+            np.ascontiguousarray(load.forces, dtype=float).reshape(-1, 2),
+            np.ascontiguousarray(load.reference, dtype=float).reshape(-1, 2),
+            np.ascontiguousarray(load.slide_nodes, dtype=np.int64),
+            np.ascontiguousarray(load.slide_dirs, dtype=float).reshape(-1, 2), free,
+            np.zeros(kern.PARTS_BUFFER))
 
     # ------------------------------------------------------------ energies
-    def energy_and_forces(self, x, load: KernelLoad = NO_LOAD):
+    def energy_and_forces(self, x, load: KernelLoad = NO_LOAD,
+                          contacts: WallContacts | None = None):
         """``(energy, parts, forces)`` at ``x``; forces (N + D, 2) are minus the gradient.
 
-        Rows of fixed nodes get zero force.
+        Rows of fixed nodes get zero force, and grips no force along their direction.
+        ``contacts``: the wall-contact list to use (default: listed at ``x``).
         """
         x = np.ascontiguousarray(x, dtype=float).reshape(-1, 2)
+        contacts = self.wall_contacts(x) if contacts is None else contacts
         f = np.zeros_like(x)
-        parts = np.zeros(kern.N_PARTS)
-        u = kern.ring_energy_forces(x, f, *self._args(load), parts)
-        return float(u), parts, f
+        system = self.system(load, contacts)
+        u = kern.ring_energy_forces(x, f, *system)
+        if system.parts[kern.REBUILD]:
+            raise ParameterError("the wall-contact list is stale for this state (a wall node "
+                                 f"moved more than {WALL_SKIN_MM / 2:g} mm since it was made); "
+                                 "list it again with model.wall_contacts(x)")
+        return float(u), system.parts[: kern.N_PARTS].copy(), f
 
     # ------------------------------------------- relaxation, checks, Hessian
     # functions of (model, x, ...) in their own modules, bound here as methods:
@@ -183,6 +275,14 @@ class RingModel:
         k = np.zeros(self.n_nodes + self.n_disks)
         np.add.at(k, a["bonds"][:, 0], 2.0 * a["k_bond"])
         np.add.at(k, a["bonds"][:, 1], 2.0 * a["k_bond"])
+        if len(a["joints"]) and self.as_built.beams:
+            # an angle spring k between segments of length l: |grad theta| <= 2/l per node
+            shortest = float(a["rest"].min())
+            per_joint = 8.0 * a["k_joint"] / shortest**2
+            for col in range(3):
+                np.add.at(k, a["joints"][:, col], per_joint)
+        if self.as_built.wall_contact:
+            k[: self.n_nodes] += 2.0 * 2 * self.stiffness.k_ww_n_per_mm
         if self.n_disks:
             per_disk = 2.0 * (6 * self.stiffness.k_pp_n_per_mm + 3 * self.stiffness.k_pb_n_per_mm)
             k[self.n_nodes:] += per_disk
@@ -191,11 +291,11 @@ class RingModel:
 
     # ------------------------------------------------------------- measures
     def bond_forces(self, x) -> np.ndarray:
-        """Axial force of every wall bond at ``x``, ``k_b (L_b - L_b^0)``, N (tension > 0).
+        """Axial force of every wall segment at ``x``, ``k_s (l_s - l_s^0)``, N (tension > 0).
 
         Returns
         -------
-        (n_bonds,) array
+        (n_segments,) array
         """
         x = np.asarray(x, dtype=float).reshape(-1, 2)
         a = self._arrays
@@ -208,18 +308,22 @@ class RingModel:
     def disks_of(self, x) -> np.ndarray:
         return np.asarray(x)[self.n_nodes:]
 
+    def cavity_of(self, x) -> np.ndarray:
+        """The cavity's boundary points at ``x`` (the inner wall's nodes), (C, 2)."""
+        return np.asarray(x)[..., self.cavity_nodes, :]
+
     def cavity_area(self, x) -> float:
         """Area inside the inner wall's centre-line, mm2."""
-        return abs(polygon_area(np.asarray(x)[: self.ring.n_cells]))
+        return abs(polygon_area(self.cavity_of(x)))
 
     def outer_area(self, x) -> float:
         """Area inside the outer wall's centre-line, mm2."""
-        return polygon_area(np.asarray(x)[self.ring.n_cells: self.n_nodes])
+        return polygon_area(np.asarray(x)[self.outer_nodes])
 
     def cord(self, x) -> tuple[float, float]:
         """``(length, f)``: the cord's length (hull perimeter, mm) and the fraction f of the
         outer wall's length that it touches."""
-        outer = np.ascontiguousarray(np.asarray(x)[self.ring.n_cells: self.n_nodes])
+        outer = np.ascontiguousarray(np.asarray(x)[self.outer_nodes])
         hull = kern.convex_hull(outer)
         loop = outer[hull]
         length = float(np.sum(np.linalg.norm(np.roll(loop, -1, axis=0) - loop, axis=1)))
@@ -238,8 +342,9 @@ class RingModel:
         """The contacts at ``x`` with force above ``threshold_n``.
 
         Returns a dict of arrays: ``pp`` (C, 2) disk pairs, ``pp_force`` (C,) N,
-        ``pw`` (Q, 2) (disk, bond), ``pw_force`` (Q,) N, ``pw_point`` (Q, 2) the
-        contact point on the wall's face.
+        ``pw`` (Q, 2) (disk, segment), ``pw_wall`` (Q,) the ring wall of that segment
+        (:attr:`Ring.bonds` index), ``pw_force`` (Q,) N, ``pw_point`` (Q, 2) the contact
+        point on the wall's face.
         """
         x = np.asarray(x, dtype=float).reshape(-1, 2)
         a = self._arrays
@@ -270,27 +375,50 @@ class RingModel:
             gap = dist - 0.5 * self.ring.wall_thickness
             rr = r[pw[:, 0]]
             xi = np.clip(1.0 - gap / rr, 0.0, None)
-            force = a["eps_pw"] / rr * xi ** (st.alpha - 1.0)
+            force = a["eps_pw"] / rr * xi ** (st.disk_wall_alpha - 1.0)
             on = (xi > 0) & (force > threshold_n)
             normal = d / np.where(dist > 0, dist, 1.0)[:, None]
             out["pw"], out["pw_force"] = pw[on], force[on]
+            out["pw_wall"] = self.structure.segment_wall[pw[on, 1]]
             out["pw_point"] = (c + 0.5 * self.ring.wall_thickness * normal)[on]
         else:
             out["pw"], out["pw_force"] = np.zeros((0, 2), dtype=np.int64), np.zeros(0)
+            out["pw_wall"] = np.zeros(0, dtype=np.int64)
             out["pw_point"] = np.zeros((0, 2))
         return out
 
     def describe(self) -> dict:
         """Plain data describing the model (for records)."""
         return {"ring": self.ring.parameters(), "fill": self.fill.to_dict(),
-                "stiffness": self.stiffness.to_dict(), "n_disks": self.n_disks,
+                "stiffness": self.stiffness.to_dict(), "as_built": self.as_built.to_dict(),
+                "n_disks": self.n_disks, "n_wall_nodes": self.n_nodes,
+                "n_segments": int(self.structure.n_segments),
                 "cell_seeds": list(self.cell_seeds),
-                "packing_fraction": self.packing_fraction}
+                "packing_fraction": self.packing_fraction,
+                "printed_packing_fraction": self.printed_packing_fraction}
 
     @property
     def packing_fraction(self) -> float:
-        """Mean packing fraction of the cells (disk area over free area)."""
+        """Mean packing fraction of the cells as designed (the fill's disks over the free
+        area: the paper's phi)."""
+        return self._fraction(self.radii_mm + 0.5 * self.as_built.disk_clearance_mm)
+
+    @property
+    def printed_packing_fraction(self) -> float:
+        """The same for the disks as printed (smaller by the clearance)."""
+        return self._fraction(self.radii_mm)
+
+    def _fraction(self, radii) -> float:
         if not self.n_disks:
             return 0.0
-        return float(np.pi * np.sum(self.radii_mm**2) / (self.ring.n_cells
-                                                         * self.ring.cell_free_area))
+        return float(np.pi * np.sum(radii**2) / (self.ring.n_cells * self.ring.cell_free_area))
+
+
+def _default_stiffness():
+    """The default stiffnesses: the FEM calibration of the ring's own parts (a choice,
+    resolved in :meth:`RingModel.build` once the disks are known)."""
+    try:
+        from multiscale.ring.calibrated import StiffnessChoice
+    except ImportError:  # pragma: no cover - until the calibrated module lands
+        return Stiffness.default()
+    return StiffnessChoice()

@@ -41,12 +41,14 @@ class Relaxation:
         Nodes then disk centres, mm.
     energy_nmm : float
         Total potential (internal energy plus load potentials), N mm.
-    parts : (6,) array
+    parts : (8,) array
         Its parts, named by :data:`multiscale.ring.model.PART_NAMES`, N mm.
     n_steps : int
         FIRE steps.
     max_force_n : float
         Largest force on a node or disk at the end, N.
+    rebuilds : int
+        Times the wall-contact list was made again during the run.
     """
 
     x: np.ndarray
@@ -54,11 +56,12 @@ class Relaxation:
     parts: np.ndarray
     n_steps: int
     max_force_n: float
+    rebuilds: int = 0
 
     @property
     def internal_energy_nmm(self) -> float:
-        """Stored elastic energy: bonds, hinges and contacts, N mm."""
-        return float(self.parts[:3].sum())
+        """Stored elastic energy: wall segments, hinges, bending, contacts, N mm."""
+        return float(self.parts[: kern.PRESSURE].sum())
 
 
 def relax(model: RingModel, x, load: KernelLoad = NO_LOAD,
@@ -84,13 +87,18 @@ def relax(model: RingModel, x, load: KernelLoad = NO_LOAD,
     scalars = fire.initial_scalars(dt)
     params = fire.kernel_params()
     f = np.zeros_like(x)
-    parts = np.zeros(kern.N_PARTS)
-    system = kern.RingSystem(*model._args(load), parts)
-    done = 0
+    system = model.system(load, model.wall_contacts(x))
+    done, rebuilds = 0, 0
     while True:
         energy, n, status, fmax, scalars = kern.ring_fire(
             system, x, v, f, scalars, params, tol, min(chunk, max_steps - done))
         done += int(n)
+        if system.parts[kern.REBUILD]:
+            # a wall node moved half the skin: list the wall contacts again, go on
+            rebuilds += 1
+            system = system._replace(**_listed(model.wall_contacts(x)))
+            model.check(x, where=where)
+            continue
         model.check(x, where=where)
         if status == 0:
             break
@@ -100,5 +108,13 @@ def relax(model: RingModel, x, load: KernelLoad = NO_LOAD,
                 f"{where or 'relaxation'}: FIRE did not converge ({reason} after {done} "
                 f"steps, largest force {fmax:.3g} N > tolerance {tol:g} N); raise max_steps "
                 "or the tolerance")
-    log.debug("%s: converged in %d FIRE steps, max force %.2g N", where, done, fmax)
-    return Relaxation(x, float(energy), parts.copy(), done, float(fmax))
+    parts = system.parts[: kern.N_PARTS].copy()
+    log.debug("%s: converged in %d FIRE steps (%d wall-contact lists), max force %.2g N",
+              where, done, rebuilds + 1, fmax)
+    return Relaxation(x, float(energy), parts, done, float(fmax), rebuilds)
+
+
+def _listed(contacts) -> dict:
+    """The fields of a RingSystem that a new wall-contact list replaces."""
+    return {"ww": contacts.pairs, "x_ref": contacts.reference,
+            "parts": np.zeros(kern.PARTS_BUFFER)}

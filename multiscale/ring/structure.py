@@ -40,9 +40,10 @@ import numpy as np
 
 from multiscale._validate import integer_at_least, nonnegative_length, positive
 from multiscale.errors import GeometryError, ParameterError
-from multiscale.geometry import Ring
+from multiscale.geometry import DISK_CLEARANCE_MM, Ring
 
-__all__ = ["Imperfection", "WallStructure"]
+__all__ = ["DEFAULT_IMPERFECTION_MM", "DEFAULT_SEGMENT_MM", "AsBuilt", "Imperfection",
+           "WallStructure"]
 
 
 @dataclass(frozen=True)
@@ -71,6 +72,76 @@ class Imperfection:
             return np.zeros((n_nodes, 2))
         rng = np.random.default_rng(np.random.SeedSequence(self.seed))
         return rng.normal(scale=self.amplitude_mm / math.sqrt(2.0), size=(n_nodes, 2))
+
+
+#: Default segment length of the beams, mm: doubling the segments changes the
+#: 7-particle ring's B by less than 2 % (tests/ring/test_beams.py).
+DEFAULT_SEGMENT_MM = 5.0
+#: Default RMS imperfection of the as-built ring, mm: of the order of a printing and
+#: assembly tolerance (FDM with a 0.4 mm nozzle prints to about +-0.2-0.3 mm).
+DEFAULT_IMPERFECTION_MM = 0.3
+
+
+@dataclass(frozen=True)
+class AsBuilt:
+    """How the model represents the ring as built.
+
+    Attributes
+    ----------
+    segment_length_mm : float or None
+        Beam segments of at most this length (None: every wall one axial bond, no
+        bending: the ideal ring of hinged bars).
+    imperfection_mm : float
+        RMS displacement of the stress-free ring's nodes, mm (0: perfect).
+    seed : int
+        Seed of the imperfection (recorded in every output).
+    disk_clearance_mm : float
+        Disks are printed smaller in diameter by this (the export's clearance).
+    wall_contact : bool
+        Walls touch (node-to-segment penalty) instead of passing through each other.
+    """
+
+    segment_length_mm: float | None = DEFAULT_SEGMENT_MM
+    imperfection_mm: float = DEFAULT_IMPERFECTION_MM
+    seed: int = 0
+    disk_clearance_mm: float = DISK_CLEARANCE_MM
+    wall_contact: bool = True
+
+    def __post_init__(self):
+        if self.segment_length_mm is not None:
+            object.__setattr__(self, "segment_length_mm",
+                               positive("segment_length_mm", self.segment_length_mm, "mm"))
+        object.__setattr__(self, "imperfection_mm",
+                           nonnegative_length("imperfection_mm", self.imperfection_mm))
+        object.__setattr__(self, "seed", integer_at_least("seed", self.seed, 0))
+        object.__setattr__(self, "disk_clearance_mm",
+                           nonnegative_length("disk_clearance_mm", self.disk_clearance_mm))
+        object.__setattr__(self, "wall_contact", bool(self.wall_contact))
+
+    @classmethod
+    def ideal(cls) -> AsBuilt:
+        """The idealised ring: walls as axial bonds, perfect, disks as enumerated, no
+        wall contact (the model before walls bent)."""
+        return cls(None, 0.0, 0, 0.0, False)
+
+    @property
+    def imperfection(self) -> Imperfection:
+        return Imperfection(self.imperfection_mm, self.seed)
+
+    @property
+    def beams(self) -> bool:
+        return self.segment_length_mm is not None
+
+    def to_dict(self) -> dict:
+        return {"segment_length_mm": self.segment_length_mm,
+                "imperfection_mm": self.imperfection_mm, "seed": self.seed,
+                "disk_clearance_mm": self.disk_clearance_mm, "wall_contact": self.wall_contact}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> AsBuilt:
+        from multiscale._validate import dataclass_from_mapping
+
+        return dataclass_from_mapping(cls, data, "as-built record", error=ParameterError)
 
 
 def _angle(x, joints):

@@ -12,8 +12,10 @@ from multiscale.cli import main
 from multiscale.dem.packing import Packing, read_packings, write_packings
 from multiscale.errors import ConfigError, ParameterError
 from multiscale.geometry import Ring
-from multiscale.ring import Fill, RingModel
+from multiscale.ring import Fill
 from multiscale.ring.fill import resolve_packings_path, shipped_packings
+
+from .conftest import build_ideal
 
 SHIPPED = Path(str(files("multiscale") / "data" / "packings"))
 
@@ -44,7 +46,7 @@ def test_a_study_path_resolves_to_the_package_data_from_any_directory(tmp_path, 
     monkeypatch.chdir(tmp_path)
     path = spec.rpartition(":")[0] if spec.count(":") else spec
     assert resolve_packings_path(path) == SHIPPED / f"N{n}" / "packings.json"
-    model = RingModel.build(fill=spec)
+    model = build_ideal(fill=spec)
     assert model.n_disks == n * model.ring.n_cells
     assert model.packing_fraction == pytest.approx(phi, abs=1e-4)
 
@@ -56,10 +58,10 @@ def test_a_users_own_file_is_read_as_given_even_where_a_shipped_one_has_its_name
     write_packings(own, [one_disk_packing(ring)])
     monkeypatch.chdir(tmp_path)
     assert resolve_packings_path("packings/N7/packings.json") == Path("packings/N7/packings.json")
-    model = RingModel.build(ring, "packings/N7/packings.json:0")
+    model = build_ideal(ring, "packings/N7/packings.json:0")
     assert model.n_disks == ring.n_cells
     assert np.allclose(model.radii_mm, 15.0)
-    absolute = RingModel.build(ring, f"{own}:0")
+    absolute = build_ideal(ring, f"{own}:0")
     assert np.array_equal(absolute.disk_positions_mm, model.disk_positions_mm)
 
 
@@ -70,7 +72,7 @@ def test_a_bad_packing_index_names_the_indices_that_exist(offset):
     index = -1 if offset is None else n + offset
     with pytest.raises(ConfigError, match=rf"no packing {index}; .* holds {n} "
                                           rf"\(indices 0\.\.{n - 1}\)"):
-        RingModel.build(fill=f"{SHIPPED / 'N7' / 'packings.json'}:{index}")
+        build_ideal(fill=f"{SHIPPED / 'N7' / 'packings.json'}:{index}")
 
 
 def test_a_bad_index_on_the_command_line_is_one_line_and_exit_2(tmp_path, capsys):
@@ -88,9 +90,9 @@ def test_malformed_and_missing_packing_paths():
     with pytest.raises(ParameterError, match="index 'abc' is not an integer"):
         Fill.parse("a/packings.json:abc")
     with pytest.raises(ConfigError, match="ships only .*packings/N7/packings.json"):
-        RingModel.build(fill="studies/packings/N99/packings.json:0")
+        build_ideal(fill="studies/packings/N99/packings.json:0")
     with pytest.raises(ConfigError, match="does not exist"):
-        RingModel.build(fill="/nowhere/packings/N7/packings.json:0")
+        build_ideal(fill="/nowhere/packings/N7/packings.json:0")
     with pytest.raises(ParameterError, match="has no packing file"):
         Fill.parse("disk:44").read_packing()
 
@@ -103,6 +105,6 @@ def test_a_packing_with_a_negative_radius_is_refused(tmp_path):
     path = tmp_path / "packings.json"
     path.write_text(json.dumps([good]))
     with pytest.raises(ConfigError, match=r"radii_mm.*> 0 mm \(got \[-15\.0\]\)"):
-        RingModel.build(ring, f"{path}:0")
+        build_ideal(ring, f"{path}:0")
 
 

@@ -13,7 +13,6 @@ from multiscale.geometry import Ring
 from multiscale.ring import (
     Load,
     Ramp,
-    RingModel,
     ShearSetup,
     StepRecord,
     Stiffness,
@@ -23,12 +22,14 @@ from multiscale.ring import (
 )
 from multiscale.ring.ramp import ContactNetwork, Equilibrium, Step, record_step, relax_step
 
+from .conftest import build_ideal
+
 REFERENCE = Path(__file__).parent / "data" / "reference_ramps.json"
 
 
 @pytest.fixture(scope="module")
 def disk_ring():
-    return RingModel.build(Ring(), "disk:45")
+    return build_ideal(Ring(), "disk:45")
 
 
 @pytest.fixture(scope="module")
@@ -73,7 +74,7 @@ def test_work_of_the_load_is_the_change_of_stored_energy_plus_the_dissipation(di
 
 def test_shear_work_counts_the_dead_force_on_the_loaded_segment(disk_ring, bulk):
     x = bulk.states[4]
-    setup = ShearSetup.at(disk_ring, x)
+    setup = ShearSetup.at(disk_ring, x, control="force")
     ramp = quasi_static(disk_ring, shear_loads(0.02, 3.0, 2), x, shear=setup, kind="shear")
     assert np.allclose(ramp.column("load_work_nmm"), _work_from_states(disk_ring, ramp, setup),
                        rtol=1e-12, atol=1e-12)
@@ -157,17 +158,17 @@ def test_the_ramps_of_the_code_before_the_split_are_reproduced():
     of an empty hinged ring, made by ``data/make_reference_ramps.py`` with the code of
     commit 8ccc04c. Bitwise equal on the machine that made them; 1e-12 allowed."""
     stored = json.loads(REFERENCE.read_text(encoding="utf-8"))
-    model = RingModel.build(Ring(), "disk:45")
+    model = build_ideal(Ring(), "disk:45")
     bulk = quasi_static(model, bulk_loads(0.025, 4, unload=True))
     _assert_same_ramp(bulk, stored["bulk"])
     x = bulk.states[4]
-    setup = ShearSetup.at(model, x)
+    setup = ShearSetup.at(model, x, control="force")
     assert setup.to_dict() == ShearSetup.from_dict(stored["shear"]["shear"]).to_dict()
     shear = quasi_static(model, shear_loads(0.025, 4.0, 2), x, shear=setup, kind="shear",
                          stability=True)
     assert shear.steps[0].instabilities == 1
     _assert_same_ramp(shear, stored["shear"])
-    small = RingModel.build(Ring(n_cells=8, outer_segments=2), "empty",
+    small = build_ideal(Ring(n_cells=8, outer_segments=2), "empty",
                             Stiffness.default(k_theta_nmm_per_rad=100.0))
     cord = quasi_static(small, bulk_loads(40.0, 3, kind="cord"), stability=True)
     _assert_same_ramp(cord, stored["cord_small"])

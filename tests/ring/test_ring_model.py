@@ -9,8 +9,10 @@ from multiscale.calibration import Calibration
 from multiscale.dem.packing import Packing, write_packings
 from multiscale.errors import ConfigError, ParameterError, RingCollapseError
 from multiscale.geometry import Ring
-from multiscale.ring import PART_NAMES, Fill, Load, RingModel, Stiffness, kernel_load
+from multiscale.ring import PART_NAMES, Fill, Load, Stiffness, kernel_load
 from multiscale.ring.fill import packing_on_cell
+
+from .conftest import build_ideal
 
 
 def two_disk_packing(ring: Ring, radii=(11.0, 13.0)) -> Packing:
@@ -30,7 +32,7 @@ def packed(tmp_path_factory):
     path = tmp_path_factory.mktemp("pk") / "packings.json"
     write_packings(path, [two_disk_packing(ring)])
     stiff = Stiffness.default(k_theta_nmm_per_rad=50.0)
-    return RingModel.build(ring, Fill.parse(f"{path}:0"), stiff)
+    return build_ideal(ring, Fill.parse(f"{path}:0"), stiff)
 
 
 def perturbed(model, seed=0, scale=0.3):
@@ -80,7 +82,7 @@ def test_shear_force_and_fixed_nodes(packed):
     from multiscale.ring import ShearSetup
 
     x = perturbed(packed)
-    setup = ShearSetup.at(packed, x)
+    setup = ShearSetup.at(packed, x, control="force")
     kl = kernel_load(packed, Load(shear_force_n=4.0), setup)
     _, parts0, f0 = packed.energy_and_forces(x, kernel_load(packed, Load()))
     _, parts, f = packed.energy_and_forces(x, kl)
@@ -166,11 +168,11 @@ def test_bad_fills():
     with pytest.raises(ParameterError, match="diameter"):
         Fill.parse("disk:big")
     with pytest.raises(ParameterError, match="does not fit"):
-        RingModel.build(fill="disk:60")
+        build_ideal(fill="disk:60")
 
 
 def test_single_disks_sit_in_their_cells():
-    model = RingModel.build(fill="disk:44")
+    model = build_ideal(fill="disk:44")
     x = model.initial_state()
     for k in range(model.ring.n_cells):
         centre = x[model.n_nodes + k]
@@ -180,9 +182,9 @@ def test_single_disks_sit_in_their_cells():
 def test_random_fill_jams_every_cell_separately():
     pytest.importorskip("multiscale.dem.jamming", reason="jamming lands with issue 3")
     ring = Ring(n_cells=4, outer_segments=3)
-    model = RingModel.build(ring, Fill.parse("random:5", seed=7))
+    model = build_ideal(ring, Fill.parse("random:5", seed=7))
     assert model.n_disks == 20 and len(set(model.cell_seeds)) == 4
-    again = RingModel.build(ring, Fill.parse("random:5", seed=7))
+    again = build_ideal(ring, Fill.parse("random:5", seed=7))
     assert np.array_equal(model.disk_positions_mm, again.disk_positions_mm)
     model.check(model.initial_state())
 

@@ -10,7 +10,6 @@ from multiscale.errors import RingCollapseError
 from multiscale.geometry import Ring
 from multiscale.ring import (
     Load,
-    RingModel,
     ShearSetup,
     Stiffness,
     bulk_loads,
@@ -18,6 +17,8 @@ from multiscale.ring import (
     quasi_static,
     shear_loads,
 )
+
+from .conftest import build_ideal
 
 
 def zero_modes(h):
@@ -28,7 +29,7 @@ def zero_modes(h):
 @pytest.mark.parametrize("ring", [Ring(), Ring(n_cells=6, outer_segments=1),
                                   Ring(n_cells=8, outer_segments=2)])
 def test_empty_free_hinge_ring_has_the_floppy_modes_of_the_rigidity_matrix(ring):
-    model = RingModel.build(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=0.0))
+    model = build_ideal(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=0.0))
     n, _ = zero_modes(model.stiffness_matrix(model.initial_state()))
     assert n == ring.zero_modes
     if ring == Ring():
@@ -37,7 +38,7 @@ def test_empty_free_hinge_ring_has_the_floppy_modes_of_the_rigidity_matrix(ring)
 
 def test_hinge_springs_leave_only_the_rigid_body_modes():
     ring = Ring(n_cells=8, outer_segments=2)
-    model = RingModel.build(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=100.0))
+    model = build_ideal(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=100.0))
     n, _ = zero_modes(model.stiffness_matrix(model.initial_state()))
     assert n == 3
 
@@ -48,7 +49,7 @@ def test_free_hinge_ring_has_no_stiffness_against_cavity_collapse():
     potential) and, from a slightly perturbed start, collapses; the run stops with a
     clear error. With k_theta > 0 the same load is carried."""
     ring = Ring()
-    free = RingModel.build(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=0.0))
+    free = build_ideal(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=0.0))
     x = free.initial_state()
     load = kernel_load(free, Load(pressure_mpa=1e-4))
     ev = np.linalg.eigvalsh(free.stiffness_matrix(x, load))
@@ -63,7 +64,7 @@ def test_free_hinge_ring_has_no_stiffness_against_cavity_collapse():
     x0 = x + rng.normal(scale=1e-3, size=x.shape)
     with pytest.raises(RingCollapseError, match="bulk step 0"):
         quasi_static(free, [Load(pressure_mpa=1e-3)], x0)
-    hinged = RingModel.build(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=200.0))
+    hinged = build_ideal(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=200.0))
     small = kernel_load(hinged, Load(pressure_mpa=1e-4))
     ev = np.linalg.eigvalsh(hinged.stiffness_matrix(x, small))
     assert ev[3] > 0.0 and abs(ev[0]) < 1e-8 * ev[-1]
@@ -115,7 +116,7 @@ def hand_bulk_modulus(ring: Ring, ea: float, pressure: float) -> float:
 def test_bulk_modulus_of_a_small_ring_matches_the_hand_calculation():
     ring = Ring(n_cells=6, outer_segments=1)
     st = Stiffness.default(k_theta_nmm_per_rad=200.0)
-    model = RingModel.build(ring, "empty", st)
+    model = build_ideal(ring, "empty", st)
     p = 1e-4
     rng = np.random.default_rng(0)
     x0 = model.initial_state() + rng.normal(scale=1e-3, size=(model.n_nodes, 2))
@@ -135,7 +136,7 @@ def test_cord_and_pressure_agree_where_the_cord_touches_everywhere():
     against the ring's; docs/ring.md shows where it is not (near buckling).
     """
     ring = Ring()
-    model = RingModel.build(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=2e4))
+    model = build_ideal(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=2e4))
     x0 = model.initial_state()
     p = 1e-3
     t = p * ring.outer_radius * ring.height
@@ -156,7 +157,7 @@ def test_cord_and_pressure_agree_where_the_cord_touches_everywhere():
 
 
 def test_work_of_the_load_equals_the_stored_energy_between_converged_steps():
-    model = RingModel.build(Ring(), "disk:45")
+    model = build_ideal(Ring(), "disk:45")
     loads = bulk_loads(0.015, 20, unload=False, start=0.01)
     ramp = quasi_static(model, loads, force_tolerance_n=1e-8)
     for s in ramp.steps[1:]:
@@ -166,7 +167,7 @@ def test_work_of_the_load_equals_the_stored_energy_between_converged_steps():
 
 def test_a_snap_dissipates_energy_and_is_reported():
     """The 45 mm single-disk ring buckles between 0.03 and 0.04 MPa."""
-    model = RingModel.build(Ring(), "disk:45")
+    model = build_ideal(Ring(), "disk:45")
     ramp = quasi_static(model, bulk_loads(0.04, 8, unload=False))
     snaps = [s for s in ramp.steps if s.rearranged and s.step > 1]
     assert snaps
@@ -174,10 +175,10 @@ def test_a_snap_dissipates_energy_and_is_reported():
 
 
 def test_shear_loading_and_unloading_keeps_the_fixed_segment():
-    model = RingModel.build(Ring(), "disk:45")
+    model = build_ideal(Ring(), "disk:45")
     pre = quasi_static(model, [Load(pressure_mpa=0.01)])
     x = pre.states[-1]
-    setup = ShearSetup.at(model, x)
+    setup = ShearSetup.at(model, x, control="force")
     ramp = quasi_static(model, shear_loads(0.01, 6.0, 3), x, shear=setup, kind="shear")
     states = ramp.states
     assert np.array_equal(states[:, list(setup.fixed_nodes)],
@@ -216,12 +217,12 @@ def test_the_stability_check_ignores_fixed_nodes_and_finite_difference_noise():
     from multiscale.ring.checks import unstable_mode
 
     ring = Ring(n_cells=8, outer_segments=2)
-    model = RingModel.build(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=10.0))
+    model = build_ideal(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=10.0))
     x = model.initial_state()
-    setup = ShearSetup.at(model, x)
+    setup = ShearSetup.at(model, x, control="force")
     kl = kernel_load(model, Load(), setup)
     assert np.linalg.eigvalsh(model.stiffness_matrix(x, kl))[0] < -10.0
     assert unstable_mode(model, x, kl) is None
-    hinged = RingModel.build(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=100.0))
+    hinged = build_ideal(ring, "empty", Stiffness.default(k_theta_nmm_per_rad=100.0))
     ramp = quasi_static(hinged, [Load(pressure_mpa=1e-3)], stability=True)
     assert ramp.steps[0].instabilities == 0

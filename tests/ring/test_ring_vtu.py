@@ -15,12 +15,14 @@ from multiscale.io.vtu import (
     write_ramp_pvd,
     write_state_vtu,
 )
-from multiscale.ring import PART_NAMES, Load, RingModel, bulk_loads, kernel_load, quasi_static
+from multiscale.ring import PART_NAMES, Load, bulk_loads, kernel_load, quasi_static
+
+from .conftest import build_ideal
 
 
 @pytest.fixture(scope="module")
 def ramp_and_model():
-    model = RingModel.build(Ring(), "disk:45")
+    model = build_ideal(Ring(), "disk:45")
     return quasi_static(model, bulk_loads(0.02, 2, unload=True)), model
 
 
@@ -136,7 +138,7 @@ def test_a_ramp_is_a_pvd_time_series_of_every_step(ramp_and_model, tmp_path):
 
 def test_bad_inputs_of_the_writers(ramp_and_model, tmp_path):
     ramp, model = ramp_and_model
-    other = RingModel.build(Ring(), "empty")
+    other = build_ideal(Ring(), "empty")
     with pytest.raises(ParameterError, match="a state of this model has shape"):
         write_state_vtu(tmp_path / "x.vtu", other, ramp.states[0])
     with pytest.raises(ParameterError, match="a state of this model has shape"):
