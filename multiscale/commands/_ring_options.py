@@ -3,7 +3,11 @@
 from __future__ import annotations
 
 from multiscale._validate import finite_number, positive
-from multiscale.errors import ParameterError
+from multiscale.calibration import PLA_YOUNGS_MPA
+from multiscale.errors import MultiscaleError, ParameterError
+
+#: The contact laws of ``--contact-law`` (:data:`multiscale.ring.calibrated.CONTACT_LAWS`).
+CONTACT_LAWS = ("power", "linear")
 
 __all__ = ["add_model_options", "check_model_options", "ramp_seconds", "stiffness_from_args"]
 
@@ -19,8 +23,20 @@ def add_model_options(p) -> None:
                    help="PATH/packings.json[:K], disk:DIAMETER_MM, random:N or empty "
                         "(default: %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="seed of random fills")
-    p.add_argument("--calibration", metavar="FILE.json",
-                   help="calibration record (default: closed-form PLA estimates)")
+    p.add_argument("--calibration", metavar="fem|default|FILE.json", default="fem",
+                   help="the stiffnesses: 'fem' the FEM of the ring's own parts for the fill's "
+                        "disks (computed once, about 10 s, then cached under "
+                        "$MULTISCALE_CACHE_DIR or ~/.cache/multiscale), 'default' the closed "
+                        "forms, or a calibration record file (default: %(default)s)")
+    p.add_argument("--contact-law", choices=CONTACT_LAWS, default="power",
+                   help="contacts: the FEM's fitted power law F = A d^n, or linear springs "
+                        "(default: %(default)s; the closed forms are linear)")
+    p.add_argument("--particle-youngs", type=float, metavar="MPA", default=PLA_YOUNGS_MPA,
+                   help="Young's modulus of the disks for --calibration fem, MPa (default: "
+                        "%(default)s, solid PLA)")
+    p.add_argument("--wall-youngs", type=float, metavar="MPA", default=PLA_YOUNGS_MPA,
+                   help="Young's modulus of the walls and hinges for --calibration fem, MPa "
+                        "(default: %(default)s, solid PLA)")
     p.add_argument("--allow-calibration-mismatch", action="store_true",
                    help="apply a calibration record made for other disks, walls or hinges "
                         "(with a warning) instead of refusing it")
@@ -36,6 +52,14 @@ def add_model_options(p) -> None:
 
 def check_model_options(args) -> None:
     """Refuse bad stiffness and tolerance options by their option names, before any work."""
+    stiffness_from_args(args)
+
+
+def stiffness_from_args(args):
+    """The :class:`~multiscale.ring.calibrated.StiffnessChoice` of the options (checked:
+    a bad one raises naming the option); resolved when the fill is known."""
+    from multiscale.ring.calibrated import StiffnessChoice
+
     for option, _, unit in STIFFNESS_OPTIONS:
         value = getattr(args, option)
         if value is None:
@@ -48,19 +72,21 @@ def check_model_options(args) -> None:
         else:
             positive(name, value, unit)
     positive("--tolerance", args.tolerance, "N")
-
-
-def stiffness_from_args(args):
-    """The :class:`~multiscale.ring.model.Stiffness` of the options (checked first)."""
-    from multiscale.ring.model import Stiffness
-
-    check_model_options(args)
-    overrides = {field: getattr(args, option) for option, field, _ in STIFFNESS_OPTIONS}
-    overrides = {k: v for k, v in overrides.items() if v is not None}
-    if args.calibration:
-        return Stiffness.from_file(args.calibration, allow_mismatch=args.allow_calibration_mismatch,
-                                   **overrides)
-    return Stiffness.default(**overrides)
+    positive("--particle-youngs", args.particle_youngs, "MPa")
+    positive("--wall-youngs", args.wall_youngs, "MPa")
+    overrides = tuple((field, getattr(args, option)) for option, field, _ in STIFFNESS_OPTIONS
+                      if getattr(args, option) is not None)
+    try:
+        return StiffnessChoice(calibration=args.calibration, contact_law=args.contact_law,
+                               particle_youngs_modulus_mpa=args.particle_youngs,
+                               wall_youngs_modulus_mpa=args.wall_youngs,
+                               allow_mismatch=args.allow_calibration_mismatch,
+                               overrides=overrides)
+    except MultiscaleError as exc:
+        text = str(exc).replace("calibration = ", "--calibration ")
+        for option, field, _ in STIFFNESS_OPTIONS:
+            text = text.replace(field, f"--{option.replace('_', '-')}")
+        raise type(exc)(text) from None
 
 
 #: Rough cost of one load step per disk of the ring, s, measured on the 2-core machine:

@@ -249,7 +249,7 @@ class StiffnessChoice:
     overrides: tuple = ()
 
     def __post_init__(self):
-        from multiscale._validate import finite_number, positive
+        from multiscale._validate import positive
 
         if not isinstance(self.calibration, str | os.PathLike) or not str(self.calibration):
             raise ConfigError(f"calibration = {self.calibration!r}: give 'fem' (the FEM of the "
@@ -275,13 +275,12 @@ class StiffnessChoice:
         except (TypeError, ValueError):
             raise ParameterError(f"overrides = {self.overrides!r}: give (field, value) pairs, "
                                  "e.g. (('k_theta_nmm_per_rad', 0.0),)") from None
-        for name, value in pairs:
+        for name, _ in pairs:
             if name not in _OVERRIDABLE:
                 raise ParameterError(f"override {name!r} is not a stiffness; valid ones are "
                                      f"{', '.join(_OVERRIDABLE)}")
-            if value is not None:
-                finite_number(name, value)
         object.__setattr__(self, "overrides", pairs)
+        Stiffness.default(**{k: v for k, v in pairs if v is not None})  # checks the values
         if calibration == "fem" and self.contact_law == "power":
             self._check_power_overrides()
 
@@ -308,8 +307,9 @@ class StiffnessChoice:
         Returns
         -------
         Stiffness
-            ``source`` says where it came from (``"fem (cached: PATH)"``, ``"default"``,
-            the record's path), with ``+ contact law`` and overrides appended.
+            ``source`` says where it came from: ``"fem (cached: PATH)"`` or the record's
+            path, then the contact law and the overrides; ``"default"`` for the closed
+            forms (as :meth:`Stiffness.default`).
         """
         diameters = np.asarray(disk_diameters_mm, dtype=float).ravel()
         if diameters.size and not (np.all(np.isfinite(diameters)) and np.all(diameters > 0)):
@@ -323,8 +323,7 @@ class StiffnessChoice:
                 log.info("stiffness: the closed forms (calibration 'default') have no power "
                          "law; the contacts are linear springs")
                 law = "linear"
-            stiffness = Stiffness.default(**overrides)
-            return _with_source(stiffness, "default", law, overrides)
+            return Stiffness.default(**overrides)  # as before: source "default"
         if self.calibration == "fem":
             config = _config(ring, mean, self.particle_youngs_modulus_mpa,
                              self.wall_youngs_modulus_mpa)

@@ -13,7 +13,8 @@ place they are written)::
                                       # of the bulk ramp and of every shear ramp (seeded)
     force_tolerance_n = 1e-6
     [ring]                            # Ring parameters (multiscale.geometry.Ring)
-    [stiffness]                       # calibration = "cal.json", and/or k_pp_n_per_mm, ...
+    [stiffness]                       # calibration = "fem" (default) | "default" | "cal.json",
+                                      # contact_law = "power" | "linear", E's, k_pp_n_per_mm, ...
     [[configuration]]
     name = "7 particles"
     fill = "studies/packings/N7/packings.json:0"   # or "disk:44.5", "random:25", "empty"
@@ -48,6 +49,7 @@ from multiscale.errors import ConfigError, MultiscaleError, ParameterError
 from multiscale.geometry import Ring
 from multiscale.io.toml import read_toml
 from multiscale.ring import Fill, Load, Stiffness, bulk_loads, shear_loads
+from multiscale.ring.calibrated import StiffnessChoice
 from multiscale.studies._checks import flag, integer, number, number_list, slug, text
 
 __all__ = [
@@ -282,7 +284,9 @@ class StudySpec:
     force_tolerance_n : float
         Convergence of every relaxation: largest force below this, N.
     ring : Ring
-    stiffness : Stiffness
+    stiffness : StiffnessChoice
+        How the stiffnesses are chosen (default: the cached FEM of the ring's parts),
+        resolved for each configuration's fill when its model is built.
     bulk, shear : BulkSpec, ShearSpec
         The study's settings (each configuration holds its own, resolved).
     output : OutputSpec
@@ -296,7 +300,7 @@ class StudySpec:
     imperfection_mm: float = 1e-3
     force_tolerance_n: float = 1e-6
     ring: Ring = field(default_factory=Ring)
-    stiffness: Stiffness = field(default_factory=Stiffness.default)
+    stiffness: StiffnessChoice = StiffnessChoice()
     bulk: BulkSpec = BulkSpec()
     shear: ShearSpec = ShearSpec()
     output: OutputSpec = OutputSpec()
@@ -421,20 +425,31 @@ def _ring(values, source: str) -> Ring:
         raise ConfigError(f"{source} [ring]: {exc}") from None
 
 
-_STIFFNESS_KEYS = tuple(f.name for f in fields(Stiffness) if f.name != "source") + (
-    "calibration",)
+#: Keys of ``[stiffness]``: how the stiffnesses are chosen, then Stiffness fields set over them.
+_CHOICE_KEYS = ("calibration", "contact_law", "particle_youngs_modulus_mpa",
+                "wall_youngs_modulus_mpa", "allow_mismatch")
+_STIFFNESS_KEYS = tuple(f.name for f in fields(Stiffness)
+                        if f.name not in ("source", "calibration", "allow_mismatch")) + _CHOICE_KEYS
 
 
-def _stiffness(values, source: str) -> Stiffness:
+def _stiffness(values, source: str) -> StiffnessChoice:
+    """``[stiffness]``: ``calibration = "fem" | "default" | "cal.json"``, ``contact_law``,
+    the moduli, ``allow_mismatch``, and Stiffness fields that override the record."""
     where = f"{source} [stiffness]"
     values = dict(_table(values, where))
     _known(values, _STIFFNESS_KEYS, where, "key")
-    path = values.pop("calibration", None)
+    choice = {k: values.pop(k) for k in _CHOICE_KEYS if k in values}
     try:
-        if path is not None:
-            text("calibration", path, "cal.json")
-            return Stiffness.from_file(path, **values)
-        return Stiffness.default(**values)
+        if "calibration" in choice:
+            text("calibration", choice["calibration"], "fem")
+        if "contact_law" in choice:
+            text("contact_law", choice["contact_law"], "power", ("power", "linear"))
+        if "allow_mismatch" in choice:
+            flag("allow_mismatch", choice["allow_mismatch"])
+        for key in ("particle_youngs_modulus_mpa", "wall_youngs_modulus_mpa"):
+            if key in choice:
+                number(key, choice[key], 3500.0, "MPa")
+        return StiffnessChoice(**choice, overrides=tuple(values.items()))
     except MultiscaleError as exc:
         raise ConfigError(f"{where}: {exc}") from None
 
