@@ -13,6 +13,7 @@ import os
 import sys
 from pathlib import Path
 
+import pytest
 from hypothesis import settings
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -48,3 +49,13 @@ if not os.environ.get("MULTISCALE_TEST_CHECKOUT"):
 settings.register_profile("ci", derandomize=True, deadline=None)
 if os.environ.get("CI"):
     settings.load_profile("ci")
+
+
+@pytest.fixture(scope="session", autouse=True)
+def session_cache_dir(tmp_path_factory):
+    """One cache (FEM calibrations, meshes) per test session, never the user's: every
+    calibration is computed once per session, and CI writes nothing into ``~/.cache``."""
+    path = tmp_path_factory.mktemp("cache")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("MULTISCALE_CACHE_DIR", str(path))
+        yield path

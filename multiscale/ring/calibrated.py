@@ -301,8 +301,8 @@ class StiffnessChoice:
         ----------
         ring : multiscale.geometry.Ring
         disk_diameters_mm : (D,) array_like
-            Every disk's diameter, mm; their mean is calibrated for (an empty fill:
-            :data:`EMPTY_RING_DISK_DIAMETER_MM`).
+            Every disk's diameter, mm; their mean, rounded to 1e-6 mm, is calibrated
+            for (an empty fill: :data:`EMPTY_RING_DISK_DIAMETER_MM`).
 
         Returns
         -------
@@ -315,7 +315,9 @@ class StiffnessChoice:
         if diameters.size and not (np.all(np.isfinite(diameters)) and np.all(diameters > 0)):
             raise ParameterError(f"disk diameters must be finite and > 0 mm, got "
                                  f"{diameters[~(np.isfinite(diameters) & (diameters > 0))][:3]}")
-        mean = float(diameters.mean()) if diameters.size else EMPTY_RING_DISK_DIAMETER_MM
+        # rounded to 1e-6 mm, so that the order of the disks cannot change the cache key
+        mean = round(float(diameters.mean()), 6) if diameters.size \
+            else EMPTY_RING_DISK_DIAMETER_MM
         overrides = {k: v for k, v in self.overrides if v is not None}
         law = self.contact_law
         if self.calibration == "default":
