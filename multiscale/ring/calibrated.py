@@ -223,8 +223,8 @@ class StiffnessChoice:
         apart); ``"linear"``: the fitted linear springs (``alpha = 2``). The closed
         forms (``calibration="default"``) have no power law: ``"power"`` then falls
         back to linear springs, said in an INFO log (so that ``--calibration
-        default`` works without also ``--contact-law linear``); a record file
-        without the power fit does the same with a warning.
+        default`` works without also ``--contact-law linear``), and so does a record
+        file without the power fit.
     particle_youngs_modulus_mpa, wall_youngs_modulus_mpa : float
         E of the disks and of the walls, MPa, for ``"fem"``. Default: solid PLA
         (:data:`~multiscale.calibration.PLA_YOUNGS_MPA`). The paper's parts were
@@ -343,8 +343,8 @@ class StiffnessChoice:
             return _with_source(stiffness, where, law, overrides)
         record = Calibration.from_json(self.calibration)
         if law == "power" and _power_fit(record) is None:
-            warnings.warn(f"calibration record {self.calibration!r} has no power-law fit "
-                          "(fit.contacts); its contacts are linear springs", stacklevel=2)
+            log.info("stiffness: calibration record %r has no power-law fit (fit.contacts, "
+                     "e.g. closed forms); its contacts are linear springs", self.calibration)
             law = "linear"
         if law == "power":
             self._check_power_overrides()

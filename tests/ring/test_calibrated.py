@@ -276,7 +276,7 @@ def test_default_is_the_closed_forms_with_linear_springs(caplog):
     assert st.k_pp_n_per_mm == 5.0
 
 
-def test_a_record_file_keeps_its_check_and_its_power_law(first, tmp_path):
+def test_a_record_file_keeps_its_check_and_its_power_law(first, tmp_path, caplog):
     path = shutil.copy(first["path"], tmp_path / "cal.json")
     st = StiffnessChoice(str(path)).resolve(Ring(), [D])
     assert st.k_pp_n_per_mm == first["hit"].fit["contacts"]["disk-disk"]["power_prefactor"]
@@ -284,8 +284,9 @@ def test_a_record_file_keeps_its_check_and_its_power_law(first, tmp_path):
     mismatch = StiffnessChoice(str(path), allow_mismatch=True).resolve(Ring(), [30.0])
     assert mismatch.allow_mismatch
     closed = Calibration.default(disk_diameter_mm=D).to_json(tmp_path / "closed.json")
-    with pytest.warns(UserWarning, match="no power-law fit"):
+    with caplog.at_level(logging.INFO, logger="multiscale.ring.calibrated"):
         st = StiffnessChoice(str(closed)).resolve(Ring(), [D])
+    assert "has no power-law fit" in caplog.text
     assert st.alpha == 2.0 and st.k_pp_n_per_mm == Calibration.default(
         disk_diameter_mm=D).k_pp_n_per_mm
 
