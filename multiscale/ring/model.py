@@ -320,23 +320,38 @@ class RingModel:
         """Area inside the outer wall's centre-line, mm2."""
         return polygon_area(np.asarray(x)[self.outer_nodes])
 
-    def cord(self, x) -> tuple[float, float]:
+    def cord(self, x, tolerance_mm: float = 1e-6) -> tuple[float, float]:
         """``(length, f)``: the cord's length (hull perimeter, mm) and the fraction f of the
-        outer wall's length that it touches."""
-        outer = np.ascontiguousarray(np.asarray(x)[self.outer_nodes])
+        outer wall's length that it touches.
+
+        An outer wall element (a ring wall between two of the ring's nodes) touches the
+        cord when both its ends lie on the hull's boundary (within ``tolerance_mm``): the
+        cord spans it even where the element bows inward under it by a fraction of a
+        millimetre (the paper measures f from photographs). With one segment per wall
+        this is the hull's edges between consecutive outer nodes.
+        """
+        x = np.asarray(x, dtype=float)
+        outer = np.ascontiguousarray(x[self.outer_nodes])
         hull = kern.convex_hull(outer)
         loop = outer[hull]
-        length = float(np.sum(np.linalg.norm(np.roll(loop, -1, axis=0) - loop, axis=1)))
-        m = len(outer)
-        on_hull = set(hull.tolist())
-        pos = {v: i for i, v in enumerate(hull.tolist())}
-        seg = np.linalg.norm(np.roll(outer, -1, axis=0) - outer, axis=1)
-        touched = 0.0
-        for j in range(m):
-            nxt = (j + 1) % m
-            if j in on_hull and nxt in on_hull and hull[(pos[j] + 1) % len(hull)] == nxt:
-                touched += seg[j]
-        return length, min(1.0, float(touched / seg.sum()))
+        edges = np.roll(loop, -1, axis=0) - loop
+        lengths = np.linalg.norm(edges, axis=1)
+        corners = np.asarray(self.ring.bonds)[self._outer_walls]
+        ends = x[corners.reshape(-1)]
+        rel = ends[:, None, :] - loop[None, :, :]
+        s = np.clip(np.sum(rel * edges[None], axis=2) / np.maximum(lengths**2, 1e-300),
+                    0.0, 1.0)
+        gap = np.linalg.norm(rel - s[..., None] * edges[None], axis=2).min(axis=1)
+        on = np.all((gap <= tolerance_mm).reshape(-1, 2), axis=1)
+        walls = np.linalg.norm(x[corners[:, 1]] - x[corners[:, 0]], axis=1)
+        return float(lengths.sum()), min(1.0, float(walls[on].sum() / walls.sum()))
+
+    @cached_property
+    def _outer_walls(self) -> np.ndarray:
+        """The ring walls (:attr:`Ring.bonds` indices) of the outer wall."""
+        n = self.ring.n_cells
+        return np.array([w for w, (a, b) in enumerate(np.asarray(self.ring.bonds))
+                         if a >= n and b >= n], dtype=np.int64)
 
     def contacts(self, x, threshold_n: float = 0.0) -> dict:
         """The contacts at ``x`` with force above ``threshold_n``.
@@ -387,6 +402,19 @@ class RingModel:
             out["pw_point"] = np.zeros((0, 2))
         return out
 
+    def touching_walls(self, x) -> int:
+        """Number of (node, segment) pairs of walls in contact at ``x``."""
+        x = np.asarray(x, dtype=float).reshape(-1, 2)
+        pairs = self.wall_contacts(x).pairs
+        if not len(pairs):
+            return 0
+        bonds = self._arrays["bonds"][pairs[:, 1]]
+        p, a, b = x[pairs[:, 0]], x[bonds[:, 0]], x[bonds[:, 1]]
+        e = b - a
+        s = np.clip(np.sum((p - a) * e, axis=1) / np.sum(e * e, axis=1), 0.0, 1.0)
+        dist = np.hypot(*(p - a - s[:, None] * e).T)
+        return int(np.sum(dist < self.ring.wall_thickness))
+
     def describe(self) -> dict:
         """Plain data describing the model (for records)."""
         return {"ring": self.ring.parameters(), "fill": self.fill.to_dict(),
@@ -417,8 +445,6 @@ class RingModel:
 def _default_stiffness():
     """The default stiffnesses: the FEM calibration of the ring's own parts (a choice,
     resolved in :meth:`RingModel.build` once the disks are known)."""
-    try:
-        from multiscale.ring.calibrated import StiffnessChoice
-    except ImportError:  # pragma: no cover - until the calibrated module lands
-        return Stiffness.default()
+    from multiscale.ring.calibrated import StiffnessChoice
+
     return StiffnessChoice()

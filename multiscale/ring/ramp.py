@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -27,12 +27,12 @@ import numpy as np
 from multiscale.errors import ConfigError
 from multiscale.io.json import read_json, write_json_atomic
 from multiscale.ring.checks import MAX_ESCAPES, unstable_mode
-from multiscale.ring.loads import Load, ShearSetup, kernel_load
+from multiscale.ring.loads import Load, ShearSetup, grip_forces, kernel_load
 from multiscale.ring.model import RingModel
 from multiscale.ring.relax import FORCE_TOLERANCE_N, Relaxation
 
 __all__ = ["CONTACT_THRESHOLD_N", "ContactNetwork", "Equilibrium", "Ramp", "Step",
-           "StepRecord", "quasi_static", "record_step", "relax_step"]
+           "StepRecord", "quasi_static", "record_step", "relax_step", "shear_by_displacement"]
 
 log = logging.getLogger(__name__)
 
@@ -48,6 +48,10 @@ class StepRecord:
     ``pressure_equivalent_mpa`` is the pressure ``P`` plus the cord's
     ``T f / (R h)``; ``load_work_nmm`` the work of the load since the previous
     step and ``dissipated_nmm`` that work minus the change of stored energy.
+    Under displacement-controlled shear ``shear_displacement_imposed_mm`` is the grip's
+    displacement and ``shear_force_n`` the reaction it applies along its direction;
+    ``clamp_force_n`` is the clamp's force along that direction (minus the reaction
+    when nothing else holds the ring). ``wall_contacts``: touching wall pairs.
     """
 
     step: int
@@ -71,6 +75,9 @@ class StepRecord:
     fire_steps: int
     max_force_n: float
     instabilities: int = 0
+    shear_displacement_imposed_mm: float = 0.0
+    clamp_force_n: float = 0.0
+    wall_contacts: int = 0
 
     @property
     def load(self) -> Load:
@@ -111,7 +118,9 @@ class Ramp:
     @classmethod
     def from_dict(cls, data: dict) -> Ramp:
         try:
-            steps = tuple(StepRecord(**s) for s in data["steps"])
+            known = {f.name for f in fields(StepRecord)}
+            steps = tuple(StepRecord(**{k: v for k, v in s.items() if k in known})
+                          for s in data["steps"])
             shear = None if data.get("shear") is None else ShearSetup.from_dict(data["shear"])
             return cls(data["kind"], steps, np.asarray(data["states"], dtype=float),
                        data["model"], shear)
@@ -131,7 +140,12 @@ class Ramp:
 
 @dataclass(frozen=True)
 class ContactNetwork:
-    """The contacts that carry a force: (disk, disk) and (disk, bond) pairs."""
+    """The contacts that carry a force: (disk, disk) and (disk, wall) pairs.
+
+    A disk-wall contact names the ring's wall (:attr:`Ring.bonds` index), not the beam
+    segment: a disk rolling along a bending wall from one segment to the next is the
+    same contact.
+    """
 
     pp: frozenset
     pw: frozenset
@@ -141,7 +155,8 @@ class ContactNetwork:
         """The network of ``model`` at ``x``: contacts with a force above ``threshold_n``."""
         c = model.contacts(x, threshold_n=threshold_n)
         return cls(frozenset((int(a), int(b)) for a, b in c["pp"]),
-                   frozenset((int(a), int(b)) for a, b in c["pw"]))
+                   frozenset((int(a), int(w)) for (a, _), w in zip(c["pw"], c["pw_wall"],
+                                                                    strict=True)))
 
     def changes_to(self, other: ContactNetwork) -> tuple[int, int]:
         """``(broken, formed)``: contacts of ``self`` not in ``other``, and the reverse."""
@@ -185,6 +200,8 @@ def relax_step(model: RingModel, x, load: Load, shear: ShearSetup | None = None,
     pushed and minimised again, at most :data:`multiscale.ring.checks.MAX_ESCAPES` times.
     """
     kl = kernel_load(model, load, shear)
+    if shear is not None and shear.control == "displacement":
+        x = shear.impose(x, load.shear_displacement_mm)
     res = model.relax(x, kl, force_tolerance_n, max_steps=max_steps, where=where)
     escapes = 0
     if stability:
@@ -224,6 +241,12 @@ def record_step(model: RingModel, index: int, equilibrium: Equilibrium,
     """
     x, load, res = equilibrium.x, equilibrium.load, equilibrium.relaxation
     h = model.height_mm
+    clamp = 0.0
+    if shear is not None:
+        reaction, clamp_vector = grip_forces(model, x, load, shear)
+        clamp = float(clamp_vector @ np.array(shear.direction))
+        if shear.control == "displacement":
+            load = replace(load, shear_force_n=reaction)
     cord_len, f = model.cord(x)
     outer = model.outer_area(x)
     u_int = res.internal_energy_nmm
@@ -246,7 +269,9 @@ def record_step(model: RingModel, index: int, equilibrium: Equilibrium,
         dissipated_nmm=work - stored, n_pp=len(network.pp), n_pw=len(network.pw),
         contacts_broken=broken, contacts_formed=formed, rearranged=bool(broken or formed),
         fire_steps=res.n_steps, max_force_n=res.max_force_n,
-        instabilities=equilibrium.instabilities)
+        instabilities=equilibrium.instabilities,
+        shear_displacement_imposed_mm=load.shear_displacement_mm, clamp_force_n=clamp,
+        wall_contacts=model.touching_walls(x))
     return Step(record, network, x)
 
 
@@ -307,3 +332,75 @@ def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearS
         x = previous.x
     return Ramp(kind, tuple(s.record for s in steps), np.array([s.x for s in steps]),
                 model.describe(), shear)
+
+
+def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, steps: int,
+                          unload: bool = True, max_displacement_mm: float = 30.0,
+                          first_step_mm: float = 0.02, force_tolerance_n: float = FORCE_TOLERANCE_N,
+                          contact_threshold_n: float = CONTACT_THRESHOLD_N,
+                          stability: bool = False, progress: bool = False, label: str = "",
+                          max_steps: int = 2_000_000, fixed_cell: int = 0) -> Ramp:
+    """A displacement-controlled shear ramp from the equilibrium ``x0`` under ``base``.
+
+    The bottom cell's straight outer element is clamped at its place in ``x0``, the top
+    cell's driven along its initial tangent (:class:`ShearSetup`, ``"displacement"``);
+    the cord or pressure of ``base`` stays on. The displacement grows in steps sized so
+    that the reaction rises by about ``max_force_n / steps`` each (from the secant of the
+    last step, between half and twice the last step), until the reaction reaches
+    ``max_force_n`` or the displacement ``max_displacement_mm``; with ``unload`` the same
+    displacements are then taken back to zero. The first state (u = 0) is recorded too.
+    """
+    from multiscale.errors import ParameterError
+
+    if max_force_n <= 0 or steps < 1:
+        raise ParameterError(f"shear needs max_force_n > 0 and steps >= 1, got "
+                             f"{max_force_n!r} and {steps!r}")
+    setup = ShearSetup.at(model, x0, fixed_cell=fixed_cell, control="displacement")
+    target = max_force_n / steps
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=2 * steps if unload else steps, desc=label or "shear", unit="step",
+                   leave=False)
+    records: list[Step] = []
+    x = np.array(x0, dtype=float)
+
+    def advance(u: float) -> Step:
+        nonlocal x
+        load = replace(base, shear_force_n=0.0, shear_displacement_mm=float(u))
+        where = f"{label + ' ' if label else ''}shear step {len(records)} ({load.describe()})"
+        eq = relax_step(model, x, load, setup, force_tolerance_n, max_steps, bool(stability),
+                        where)
+        step = record_step(model, len(records), eq, records[-1] if records else None, setup,
+                           contact_threshold_n)
+        records.append(step)
+        x = step.x
+        if bar is not None:
+            bar.update(1)
+        return step
+
+    try:
+        advance(0.0)
+        u, du = 0.0, float(first_step_mm)
+        path = [0.0]
+        while True:
+            u += du
+            step = advance(u)
+            path.append(u)
+            force = step.record.shear_force_n
+            if force >= max_force_n or u >= max_displacement_mm:
+                break
+            rise = force - records[-2].record.shear_force_n
+            if rise > 0:
+                du = float(np.clip(target * du / rise, 0.5 * du, 2.0 * du))
+            else:
+                du = 2.0 * du
+        if unload:
+            for back in path[-2::-1]:
+                advance(back)
+    finally:
+        if bar is not None:
+            bar.close()
+    return Ramp("shear", tuple(s.record for s in records), np.array([s.x for s in records]),
+                model.describe(), setup)

@@ -74,9 +74,9 @@ class Imperfection:
         return rng.normal(scale=self.amplitude_mm / math.sqrt(2.0), size=(n_nodes, 2))
 
 
-#: Default segment length of the beams, mm: doubling the segments changes the
-#: 7-particle ring's B by less than 2 % (tests/ring/test_beams.py).
-DEFAULT_SEGMENT_MM = 5.0
+#: Default segment length of the beams, mm: halving it changes the 7-particle ring's B
+#: under the cord by 0.5 % (0.07 MPa; tests/ring/test_beams.py).
+DEFAULT_SEGMENT_MM = 10.0
 #: Default RMS imperfection of the as-built ring, mm: of the order of a printing and
 #: assembly tolerance (FDM with a 0.4 mm nozzle prints to about +-0.2-0.3 mm).
 DEFAULT_IMPERFECTION_MM = 0.3

@@ -1,6 +1,6 @@
 """Shared helpers of the ring tests."""
 
-from multiscale.ring import RingModel
+from multiscale.ring import RingModel, Stiffness
 from multiscale.ring.structure import AsBuilt
 
 #: The idealised ring (hinged bars, perfect, no clearance, no wall contact): the model
@@ -8,6 +8,8 @@ from multiscale.ring.structure import AsBuilt
 IDEAL = AsBuilt.ideal()
 
 
-def build_ideal(*args, **kwargs) -> RingModel:
-    """``RingModel.build`` of the idealised ring (:data:`IDEAL`)."""
-    return RingModel.build(*args, as_built=IDEAL, **kwargs)
+def build_ideal(ring=None, fill="empty", stiffness=None, seed=0) -> RingModel:
+    """``RingModel.build`` of the idealised ring (:data:`IDEAL`), with the closed-form
+    stiffnesses unless others are given (the model those tests were written for)."""
+    stiffness = Stiffness.default() if stiffness is None else stiffness
+    return RingModel.build(ring, fill, stiffness, seed, as_built=IDEAL)

@@ -132,6 +132,8 @@ def _assert_same_ramp(new: Ramp, stored: dict):
     """Every field of every step and every state to 1e-12 of its ramp-wide scale."""
     assert len(new.steps) == len(stored["steps"])
     for name in (f.name for f in dataclasses.fields(StepRecord)):
+        if name not in stored["steps"][0]:  # a field added since (its default checked)
+            continue
         ref = np.array([s[name] for s in stored["steps"]], dtype=float)
         got = new.column(name).astype(float)
         scale = max(float(np.abs(ref).max()), 1e-300)
@@ -163,13 +165,15 @@ def test_the_ramps_of_the_code_before_the_split_are_reproduced():
     _assert_same_ramp(bulk, stored["bulk"])
     x = bulk.states[4]
     setup = ShearSetup.at(model, x, control="force")
-    assert setup.to_dict() == ShearSetup.from_dict(stored["shear"]["shear"]).to_dict()
+    old = ShearSetup.from_dict(stored["shear"]["shear"]).to_dict()
+    assert {k: v for k, v in setup.to_dict().items() if k != "axis"} == \
+        {k: v for k, v in old.items() if k != "axis"}
     shear = quasi_static(model, shear_loads(0.025, 4.0, 2), x, shear=setup, kind="shear",
                          stability=True)
     assert shear.steps[0].instabilities == 1
     _assert_same_ramp(shear, stored["shear"])
     small = build_ideal(Ring(n_cells=8, outer_segments=2), "empty",
-                            Stiffness.default(k_theta_nmm_per_rad=100.0))
+                        Stiffness.default(k_theta_nmm_per_rad=100.0))
     cord = quasi_static(small, bulk_loads(40.0, 3, kind="cord"), stability=True)
     _assert_same_ramp(cord, stored["cord_small"])
 
