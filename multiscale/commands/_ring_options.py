@@ -5,11 +5,14 @@ from __future__ import annotations
 from multiscale._validate import finite_number, positive
 from multiscale.calibration import PLA_YOUNGS_MPA
 from multiscale.errors import MultiscaleError, ParameterError
+from multiscale.geometry import DISK_CLEARANCE_MM
+from multiscale.ring.structure import DEFAULT_IMPERFECTION_MM, DEFAULT_SEGMENT_MM
 
 #: The contact laws of ``--contact-law`` (:data:`multiscale.ring.calibrated.CONTACT_LAWS`).
 CONTACT_LAWS = ("power", "linear")
 
-__all__ = ["add_model_options", "check_model_options", "ramp_seconds", "stiffness_from_args"]
+__all__ = ["add_model_options", "as_built_from_args", "check_model_options", "ramp_seconds",
+           "stiffness_from_args"]
 
 #: The stiffness options, their ``Stiffness`` fields and units.
 STIFFNESS_OPTIONS = (("k_pp", "k_pp_n_per_mm", "N/mm"), ("k_pb", "k_pb_n_per_mm", "N/mm"),
@@ -22,7 +25,17 @@ def add_model_options(p) -> None:
     p.add_argument("--fill", default="studies/packings/N7/packings.json:0",
                    help="PATH/packings.json[:K], disk:DIAMETER_MM, random:N or empty "
                         "(default: %(default)s)")
-    p.add_argument("--seed", type=int, default=0, help="seed of random fills")
+    p.add_argument("--seed", type=int, default=0,
+                   help="seed of random fills and of the imperfection (default: %(default)s)")
+    p.add_argument("--imperfection", type=float, default=DEFAULT_IMPERFECTION_MM, metavar="MM",
+                   help="RMS imperfection of the ring as built, mm (default: %(default)s)")
+    p.add_argument("--segment-length", type=float, default=DEFAULT_SEGMENT_MM, metavar="MM",
+                   help="beam segments of the walls, mm; 0: hinged bars, no bending "
+                        "(default: %(default)s)")
+    p.add_argument("--clearance", type=float, default=DISK_CLEARANCE_MM, metavar="MM",
+                   help="disks printed smaller in diameter by this, mm (default: %(default)s)")
+    p.add_argument("--no-wall-contact", action="store_true",
+                   help="let walls pass through each other (the model before wall contact)")
     p.add_argument("--calibration", metavar="fem|default|FILE.json", default="fem",
                    help="the stiffnesses: 'fem' the FEM of the ring's own parts for the fill's "
                         "disks (computed once, about 10 s, then cached under "
@@ -53,6 +66,15 @@ def add_model_options(p) -> None:
 def check_model_options(args) -> None:
     """Refuse bad stiffness and tolerance options by their option names, before any work."""
     stiffness_from_args(args)
+
+
+def as_built_from_args(args):
+    """The :class:`~multiscale.ring.structure.AsBuilt` of the options (the study's defaults)."""
+    from multiscale.ring.structure import AsBuilt
+
+    segment = None if args.segment_length == 0 else args.segment_length
+    return AsBuilt(segment, args.imperfection, args.seed, args.clearance,
+                   not args.no_wall_contact)
 
 
 def stiffness_from_args(args):

@@ -22,7 +22,11 @@ def check_args(args) -> None:
 
 def _run(args) -> int:
     from multiscale.commands._common import start_message
-    from multiscale.commands._ring_options import ramp_seconds, stiffness_from_args
+    from multiscale.commands._ring_options import (
+        as_built_from_args,
+        ramp_seconds,
+        stiffness_from_args,
+    )
     from multiscale.config import ring_from_config
     from multiscale.io.paths import save_or_fallback
     from multiscale.ring.loads import bulk_loads, quasi_static
@@ -31,7 +35,8 @@ def _run(args) -> int:
 
     check_args(args)
     ring = ring_from_config(args.config)
-    model = RingModel.build(ring, Fill.parse(args.fill, seed=args.seed), stiffness_from_args(args))
+    model = RingModel.build(ring, Fill.parse(args.fill, seed=args.seed), stiffness_from_args(args),
+                            as_built=as_built_from_args(args))
     if args.load == "cord":
         top = args.max_pressure * ring.outer_radius * ring.height
         loads = bulk_loads(top, args.steps, not args.no_unload, kind="cord")
@@ -40,7 +45,8 @@ def _run(args) -> int:
     start_message(args, f"{len(loads) - 1} {args.load} load steps to {args.max_pressure:g} MPa"
                         f"{'' if args.no_unload else ' and back'}, {model.n_disks} disks",
                   ramp_seconds(model.n_disks, bulk_steps=len(loads) - 1))
-    ramp = quasi_static(model, loads, force_tolerance_n=args.tolerance, progress=args.progress)
+    ramp = quasi_static(model, loads, force_tolerance_n=args.tolerance, progress=args.progress,
+                        stability=True)
     if args.out:
         save_or_fallback(args.out, ramp.to_json, "the ramp")
     bc = bulk_curve(model, ramp)

@@ -50,29 +50,39 @@ def check_args(args) -> None:
 
 def _run(args) -> int:
     from multiscale.commands._common import start_message
-    from multiscale.commands._ring_options import ramp_seconds, stiffness_from_args
+    from multiscale.commands._ring_options import (
+        as_built_from_args,
+        ramp_seconds,
+        stiffness_from_args,
+    )
     from multiscale.config import ring_from_config
     from multiscale.errors import ParameterError
     from multiscale.io.paths import save_or_fallback
     from multiscale.measure import shear_modulus
-    from multiscale.ring.loads import ShearSetup, bulk_loads, quasi_static, shear_loads
+    from multiscale.ring.loads import bulk_loads, quasi_static
     from multiscale.ring.model import Fill, RingModel
+    from multiscale.ring.ramp import shear_by_displacement
     from multiscale.studies.analysis import shear_curve
 
     check_args(args)
     ring = ring_from_config(args.config)
-    model = RingModel.build(ring, Fill.parse(args.fill, seed=args.seed), stiffness_from_args(args))
+    model = RingModel.build(ring, Fill.parse(args.fill, seed=args.seed), stiffness_from_args(args),
+                            as_built=as_built_from_args(args))
     n_shear = args.steps * (1 if args.no_unload else 2)
     start_message(args, f"{args.pressure_steps} pressure steps to {args.pressure:g} MPa, then "
                         f"{n_shear} shear steps to {args.max_force:g} N, {model.n_disks} disks",
                   ramp_seconds(model.n_disks, args.pressure_steps, n_shear))
-    pre = quasi_static(model, bulk_loads(args.pressure, args.pressure_steps, unload=False),
-                       force_tolerance_n=args.tolerance, progress=args.progress)
-    start = pre.states[-1]
-    setup = ShearSetup.at(model, start)
-    loads = shear_loads(args.pressure, args.max_force, args.steps, not args.no_unload)
-    ramp = quasi_static(model, loads, start, shear=setup, kind="shear",
-                        force_tolerance_n=args.tolerance, progress=args.progress)
+    if args.load == "cord":
+        loads = bulk_loads(args.pressure * ring.outer_radius * ring.height, args.pressure_steps,
+                           unload=False, kind="cord")
+    else:
+        loads = bulk_loads(args.pressure, args.pressure_steps, unload=False)
+    pre = quasi_static(model, loads, force_tolerance_n=args.tolerance, progress=args.progress,
+                       stability=True)
+    ramp = shear_by_displacement(model, pre.states[-1], pre.steps[-1].load, args.max_force,
+                                 args.steps, unload=not args.no_unload,
+                                 force_tolerance_n=args.tolerance, progress=args.progress,
+                                 stability=True)
     if args.out:
         save_or_fallback(args.out, ramp.to_json, "the ramp")
     sc = shear_curve(model, ramp)
@@ -87,7 +97,8 @@ def _run(args) -> int:
     rows = [{"step": s.step, "force_n": s.shear_force_n, "strain": float(sc.strain[i]),
              "stress_mpa": float(sc.stress_mpa[i]), "rearranged": s.rearranged}
             for i, s in enumerate(ramp.steps)]
-    summary = {"pressure_mpa": args.pressure, "pressure_over_E": args.pressure / e,
+    p_eq = pre.steps[-1].pressure_equivalent_mpa
+    summary = {"pressure_mpa": p_eq, "pressure_over_E": p_eq / e,
                "G_mpa": None if g != g else g, "G_over_E": None if g != g else g / e,
                "G_not_fitted": why or None, "steps": rows, "model": model.describe()}
     if args.json:
@@ -105,9 +116,13 @@ def register(subparsers, common) -> None:
 
     p = subparsers.add_parser(
         "shear", parents=[common], help="one shear ramp of the ring at a pressure",
-        description="Pressurise the ring, fix the bottom cell's middle outer segment, push "
-                    "the opposite one tangentially; prints strain per step and G/E.")
+        description="Pre-load the ring (cord or pressure), clamp the bottom cell's straight "
+                    "outer element, drive the opposite one along its tangent in displacement "
+                    "steps until the reaction reaches --max-force; prints the reaction and "
+                    "strain per step and G/E.")
     add_model_options(p)
+    p.add_argument("--load", choices=("cord", "pressure"), default="cord",
+                   help="the pre-load (default: %(default)s; the cord: T = P R h)")
     p.add_argument("--pressure", type=float, default=0.02, help="MPa (default: %(default)s)")
     p.add_argument("--pressure-steps", type=int, default=10)
     p.add_argument("--max-force", type=float, default=12.0, help="N (default: %(default)s)")

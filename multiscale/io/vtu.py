@@ -67,7 +67,7 @@ def _state_arrays(model, x, reference, threshold_n: float) -> dict:
     m = len(c["pw_point"])
     points = np.vstack([x, c["pw_point"].reshape(-1, 2)])
     move = np.vstack([x - reference, np.zeros((m, 2))])
-    bonds = np.asarray(model.ring.bonds, dtype=np.int64)
+    bonds = np.asarray(model.bonds, dtype=np.int64)
     pp = n + np.asarray(c["pp"], dtype=np.int64).reshape(-1, 2)
     pw = np.column_stack([n + np.asarray(c["pw"], dtype=np.int64).reshape(-1, 2)[:, 0],
                           n + d + np.arange(m, dtype=np.int64)])

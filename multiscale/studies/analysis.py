@@ -179,10 +179,12 @@ class ShearCurve:
 
 def shear_curve(model: RingModel, ramp: Ramp) -> ShearCurve:
     """The :class:`ShearCurve` of ``ramp``."""
-    n = model.ring.n_cells
-    cavity = np.asarray(ramp.states)[:, :n]
+    cavity = np.asarray(ramp.states)[:, model.cavity_nodes]
     fits = [fit_ellipse(x) for x in cavity]
-    strain, _ = signed_shear_strain(cavity)
+    # the sign of the strain is that of the imposed shear (its direction tensor), not of
+    # the first step that happened to strain
+    direction = ramp.shear.strain_direction() if ramp.shear is not None else None
+    strain, _ = signed_shear_strain(cavity, direction=direction)
     force = ramp.column("shear_force_n")
     top = int(np.argmax(force))
     up = np.zeros(len(force), dtype=bool)
@@ -218,7 +220,8 @@ def compression_of(model: RingModel, ramp: Ramp, curve: BulkCurve,
     for x in ramp.states[: int(up.sum())]:
         c = model.contacts(x, threshold_n=NETWORK_THRESHOLD_N)
         networks.append((frozenset(map(tuple, c["pp"].tolist())),
-                         frozenset(map(tuple, c["pw"].tolist()))))
+                         frozenset(zip(c["pw"][:, 0].tolist(), c["pw_wall"].tolist(),
+                                       strict=True))))
     try:
         return compression_fraction(p_up, curve.area_strain[up], networks, edges)
     except MultiscaleError:

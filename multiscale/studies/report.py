@@ -86,8 +86,7 @@ def write_configuration(run: ConfigurationRun, analysis: ConfigurationAnalysis) 
     files.append(write_csv_rows(d / "table.csv", rows))
     files.append(write_json_atomic(d / "table.json", {
         "name": run.name, "rows": rows, "model": model.describe(), "seed": run.seed,
-        "perturbation_mm": run.imperfection_mm,
-        "perturbation_entropy": run.perturbation_entropy,
+        "as_built": run.as_built,
         "caveats": list(analysis.trends.caveats)}))
     return files
 

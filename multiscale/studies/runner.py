@@ -1,9 +1,11 @@
 """Running a study: the ramps of every configuration, saved as they come, reused when unchanged.
 
 For each configuration of a :class:`~multiscale.studies.spec.StudySpec` the runner
-builds the ring model, runs the bulk ramp from a seeded imperfect start, and one
-shear ramp per pressure from the bulk ramp's state nearest that pressure (perturbed
-again, relaxed at exactly that pressure). Every ramp is written to
+builds the ring model as built (its seeded imperfection, :meth:`StudySpec.as_built`),
+runs the bulk ramp from its stress-free state, and one displacement-controlled shear
+ramp per pressure from the bulk ramp's state nearest that pressure on the loading
+branch, under that state's own load (the cord's tension: one load path,
+:func:`multiscale.ring.ramp.shear_by_displacement`). Every ramp is written to
 ``OUT/<configuration>/bulk.json`` or ``shear_<P>.json`` (atomically) as soon as it
 is done, with a key of everything it depends on; a later run with the same settings
 reads it back instead of computing it again.
@@ -19,19 +21,24 @@ import hashlib
 import json
 import logging
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from multiscale.errors import MultiscaleError
 from multiscale.io.json import write_json_atomic
-from multiscale.ring import Fill, Load, Ramp, RingModel, ShearSetup, quasi_static
+from multiscale.ring import Fill, Ramp, RingModel, quasi_static
+from multiscale.ring.ramp import shear_by_displacement
 from multiscale.studies.spec import ConfigurationSpec, StudySpec
 
 __all__ = ["ConfigurationRun", "build_models", "rough_duration_s", "run", "run_configuration"]
 
 log = logging.getLogger(__name__)
+
+#: Version of the ramps' recipe, part of every ramp's key: a ramp of an older recipe is
+#: computed again (2: walls as beams, the ring as built, displacement-driven shear).
+RAMP_VERSION = 2
 
 #: Wall-clock seconds per load step, (fast, slow): 0.25 s for a single disk per cell
 #: on an idle core, 3 s for 7 or 25 disks per cell on the 2-core machine under load
@@ -56,10 +63,9 @@ class ConfigurationRun:
         Where its files are written.
     reused : int
         Ramps read back from an earlier run.
-    perturbation_entropy : dict
-        ``{"bulk": [seed, 1], "shear": [[seed, 2, k], ...]}``, the seeds of the
-        imperfections (:func:`_perturbed`).
-    imperfection_mm : float
+    as_built : dict
+        How the ring was built (:meth:`AsBuilt.to_dict`): beams, imperfection and its
+        seed, clearance, wall contact.
     """
 
     spec: ConfigurationSpec
@@ -69,8 +75,7 @@ class ConfigurationRun:
     shears: tuple[Ramp, ...]
     directory: Path
     reused: int
-    perturbation_entropy: dict
-    imperfection_mm: float
+    as_built: dict
 
     @property
     def name(self) -> str:
@@ -95,7 +100,8 @@ def build_models(spec: StudySpec) -> tuple[RingModel, ...]:
     for i in order:
         conf = spec.configurations[i]
         try:
-            models[i] = RingModel.build(spec.ring, fills[i], spec.stiffness)
+            models[i] = RingModel.build(spec.ring, fills[i], spec.stiffness,
+                                        as_built=spec.as_built(conf))
         except MultiscaleError as exc:
             raise type(exc)(f"{spec.source} configuration {conf.name!r} "
                             f"(fill = {conf.fill!r}): {exc}") from None
@@ -104,19 +110,6 @@ def build_models(spec: StudySpec) -> tuple[RingModel, ...]:
 
 def _key(*parts) -> str:
     return hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()[:16]
-
-
-def _perturbed(model: RingModel, x, amplitude: float, entropy: list) -> np.ndarray:
-    """``x`` with the wall nodes displaced by N(0, amplitude) (mm), seeded by ``entropy``.
-
-    Breaks the ring's symmetry so that FIRE can leave an unstable symmetric
-    equilibrium; the entropy (``[seed, 1]`` for the bulk ramp, ``[seed, 2, k]`` for
-    the shear ramp at the k-th pressure) is recorded in ``table.json``.
-    """
-    x = np.array(x, dtype=float)
-    rng = np.random.default_rng(np.random.SeedSequence(entropy))
-    x[: model.n_nodes] += rng.normal(scale=amplitude, size=(model.n_nodes, 2))
-    return x
 
 
 def _cached_ramp(path: Path, key: str) -> Ramp | None:
@@ -137,18 +130,11 @@ def _save_ramp(path: Path, ramp: Ramp, key: str) -> None:
     write_json_atomic(path, data)
 
 
-def _pressurised_state(model: RingModel, bulk: Ramp, pressure: float, tol: float, label: str,
-                       amplitude: float, entropy: list) -> np.ndarray:
-    """The state at ``pressure`` on the loading branch of the bulk ramp, perturbed
-    (:func:`_perturbed`) and relaxed at exactly that pressure (hydrostatic)."""
+def bulk_state_at(bulk: Ramp, pressure: float) -> int:
+    """The step of ``bulk``'s loading branch whose pressure is nearest ``pressure``."""
     p = bulk.column("pressure_equivalent_mpa")
     top = int(np.argmax(p))
-    i = int(np.argmin(np.abs(p[: top + 1] - pressure)))
-    start = _perturbed(model, bulk.states[i], amplitude, entropy)
-    ramp = quasi_static(model, [Load(pressure_mpa=pressure)], start, force_tolerance_n=tol,
-                        label=f"{label}: pressure {pressure:g} MPa before shear",
-                        stability=False)
-    return ramp.states[-1]
+    return int(np.argmin(np.abs(p[: top + 1] - pressure)))
 
 
 def run_configuration(spec: StudySpec, conf: ConfigurationSpec, model: RingModel, out: Path,
@@ -161,8 +147,9 @@ def run_configuration(spec: StudySpec, conf: ConfigurationSpec, model: RingModel
     seed = spec.seed_of(conf)
     directory = Path(out) / conf.directory
     tol = spec.force_tolerance_n
-    base = [spec.ring.parameters(), spec.stiffness.to_dict(), model.fill.to_dict(),
-            spec.imperfection_mm, seed, tol]
+    stiffness = {k: v for k, v in model.stiffness.to_dict().items() if k != "source"}
+    base = [spec.ring.parameters(), stiffness, model.fill.to_dict(),
+            model.as_built.to_dict(), seed, tol, RAMP_VERSION]
     bulk_settings = dataclasses.asdict(conf.bulk)
     shear_settings = dataclasses.asdict(conf.shear)
     reused = 0
@@ -178,33 +165,32 @@ def run_configuration(spec: StudySpec, conf: ConfigurationSpec, model: RingModel
     bulk_reused = bulk is not None
     if bulk is None:
         log.info("%s: bulk ramp, %d steps", conf.name, conf.bulk.n_states)
-        x0 = _perturbed(model, model.initial_state(), spec.imperfection_mm, [seed, 1])
-        bulk = quasi_static(model, conf.bulk.loads(spec.ring), x0, kind="bulk",
+        bulk = quasi_static(model, conf.bulk.loads(spec.ring), model.initial_state(),
+                            kind="bulk",
                             force_tolerance_n=tol, progress=progress, label=conf.name,
                             stability=conf.bulk.stability)
         _save_ramp(directory / "bulk.json", bulk, bulk_key)
     done(bulk_reused, conf.bulk.n_states)
-    shears, entropies = [], []
-    for k, p in enumerate(conf.shear.pressures_mpa):
-        entropy = [seed, 2, k]
-        entropies.append(entropy)
-        key = _key(base, bulk_settings, shear_settings, p, entropy)
+    shears = []
+    for p in conf.shear.pressures_mpa:
+        key = _key(base, bulk_settings, shear_settings, p)
         path = directory / f"shear_{p:g}.json"
         ramp = _cached_ramp(path, key)
         ramp_reused = ramp is not None
         if ramp is None:
-            log.info("%s: shear ramp at %g MPa, %d steps", conf.name, p, conf.shear.n_states)
-            start = _pressurised_state(model, bulk, p, tol, conf.name, spec.imperfection_mm,
-                                       entropy)
-            ramp = quasi_static(model, conf.shear.loads(p), start,
-                                shear=ShearSetup.at(model, start), kind="shear",
-                                force_tolerance_n=tol, progress=progress,
-                                label=f"{conf.name} P={p:g}", stability=conf.shear.stability)
+            i = bulk_state_at(bulk, p)
+            base_load = replace(bulk.steps[i].load, shear_force_n=0.0)
+            log.info("%s: shear ramp from bulk step %d (P = %.4g MPa)", conf.name, i,
+                     bulk.steps[i].pressure_equivalent_mpa)
+            ramp = shear_by_displacement(
+                model, bulk.states[i], base_load, conf.shear.max_force_n, conf.shear.steps,
+                unload=conf.shear.unload, force_tolerance_n=tol, progress=progress,
+                label=f"{conf.name} P={p:g}", stability=conf.shear.stability)
             _save_ramp(path, ramp, key)
         done(ramp_reused, conf.shear.n_states + 1)
         shears.append(ramp)
     return ConfigurationRun(conf, model, seed, bulk, tuple(shears), directory, reused,
-                            {"bulk": [seed, 1], "shear": entropies}, spec.imperfection_mm)
+                            model.as_built.to_dict())
 
 
 def run(spec: StudySpec, out, progress: bool = False) -> Iterator[ConfigurationRun]:

@@ -9,8 +9,10 @@ place they are written)::
     title = "G/B vs P"
     figure = "Fig. 6"                 # free text: what the study reproduces
     seed = 1                          # master seed: imperfections and random fills
-    imperfection_mm = 1e-3            # random displacement of the wall nodes at the start
-                                      # of the bulk ramp and of every shear ramp (seeded)
+    imperfection_mm = 0.3             # RMS imperfection of the ring as built (seeded)
+    segment_length_mm = 10.0          # beam segments of the walls ("none": hinged bars)
+    disk_clearance_mm = 0.3           # disks printed smaller by this
+    wall_contact = true               # walls touch instead of passing through
     force_tolerance_n = 1e-6
     [ring]                            # Ring parameters (multiscale.geometry.Ring)
     [stiffness]                       # calibration = "fem" (default) | "default" | "cal.json",
@@ -46,10 +48,11 @@ from pathlib import Path
 
 from multiscale._validate import dataclass_from_mapping
 from multiscale.errors import ConfigError, MultiscaleError, ParameterError
-from multiscale.geometry import Ring
+from multiscale.geometry import DISK_CLEARANCE_MM, Ring
 from multiscale.io.toml import read_toml
 from multiscale.ring import Fill, Load, Stiffness, bulk_loads, shear_loads
 from multiscale.ring.calibrated import StiffnessChoice
+from multiscale.ring.structure import DEFAULT_IMPERFECTION_MM, DEFAULT_SEGMENT_MM, AsBuilt
 from multiscale.studies._checks import flag, integer, number, number_list, slug, text
 
 __all__ = [
@@ -280,7 +283,14 @@ class StudySpec:
     seed : int
         Master seed (>= 0).
     imperfection_mm : float
-        Standard deviation of the seeded displacement of the wall nodes, mm (>= 0).
+        RMS displacement of the stress-free ring's nodes as built, mm (>= 0); seeded by
+        each configuration's seed (:class:`multiscale.ring.structure.AsBuilt`).
+    segment_length_mm : float or None
+        Beam segments of the walls (None: every wall one axial bond).
+    disk_clearance_mm : float
+        Disks printed smaller in diameter by this, mm.
+    wall_contact : bool
+        Walls touch each other.
     force_tolerance_n : float
         Convergence of every relaxation: largest force below this, N.
     ring : Ring
@@ -297,7 +307,10 @@ class StudySpec:
     source: str = "study"
     figure: str = ""
     seed: int = 0
-    imperfection_mm: float = 1e-3
+    imperfection_mm: float = DEFAULT_IMPERFECTION_MM
+    segment_length_mm: float | None = DEFAULT_SEGMENT_MM
+    disk_clearance_mm: float = DISK_CLEARANCE_MM
+    wall_contact: bool = True
     force_tolerance_n: float = 1e-6
     ring: Ring = field(default_factory=Ring)
     stiffness: StiffnessChoice = StiffnessChoice()
@@ -312,7 +325,16 @@ class StudySpec:
                                  "figure = 'Fig. 6'")
         _set(self, "seed", integer("seed", self.seed, 0, 1))
         _set(self, "imperfection_mm",
-             number("imperfection_mm", self.imperfection_mm, 1e-3, "mm", strict=False))
+             number("imperfection_mm", self.imperfection_mm, 0.3, "mm", strict=False))
+        if isinstance(self.segment_length_mm, str) and self.segment_length_mm == "none":
+            _set(self, "segment_length_mm", None)
+        if self.segment_length_mm is not None:
+            _set(self, "segment_length_mm",
+                 number("segment_length_mm", self.segment_length_mm, 10.0, "mm"))
+        _set(self, "disk_clearance_mm",
+             number("disk_clearance_mm", self.disk_clearance_mm, 0.3, "mm", strict=False))
+        if not isinstance(self.wall_contact, bool):
+            raise ParameterError(f"wall_contact = {self.wall_contact!r}: give true or false")
         _set(self, "force_tolerance_n",
              number("force_tolerance_n", self.force_tolerance_n, 1e-6, "N"))
         confs = tuple(self.configurations)
@@ -368,6 +390,11 @@ class StudySpec:
     def seed_of(self, conf: ConfigurationSpec) -> int:
         """The seed of ``conf``'s imperfections and random fill: 1000 x seed + its own."""
         return self.seed * 1000 + conf.seed
+
+    def as_built(self, conf: ConfigurationSpec) -> AsBuilt:
+        """How ``conf``'s ring is built: the study's beams and clearance, its own seed."""
+        return AsBuilt(self.segment_length_mm, self.imperfection_mm, self.seed_of(conf),
+                       self.disk_clearance_mm, self.wall_contact)
 
     def n_ramps(self) -> int:
         """Ramps of the study: one bulk ramp and one per shear pressure, per configuration."""
