@@ -21,6 +21,18 @@ Node to segment (Wriggers, *Computational Contact Mechanics*, 2006, section 4.2)
 each slave node is paired with the nearest master edge in the current
 configuration; the normal and the projection are held fixed during one Newton
 update (small sliding).
+
+The master boundary is a polygon: at a vertex its normal jumps (by the angle
+between the two edges), and a slave node pressed in next to a vertex is as near to
+one edge as to the other, so the nearest-edge pairing, and with it the direction of
+the node's force, jumps there. Newton's method may then cycle between the two
+pairings of a node, each step landing on the other side of the vertex, without
+either side being an equilibrium (the equilibrium lies on the switch, where the
+facets' normal is set-valued). :meth:`NodeToSegment.evaluate` takes a given
+``pairing`` so that the solver can hold it once it cycles
+(:func:`multiscale.fem.solver.solve`); :meth:`NodeToSegment.pairing_holds` checks
+the held pairing afterwards: each node's edge must be its nearest edge or share a
+vertex with it.
 """
 
 from __future__ import annotations
@@ -62,6 +74,8 @@ class ContactState:
     jacobian : sparse (n, n_dofs), ``G`` with ``dg = G du``
     stiffness : (n,) nodal springs k_i, N/mm
     area : (n,) tributary areas, mm^2
+    pairing : (n,) int or None
+        The master edge of each slave node (node to segment), None for a plate.
     """
 
     nodes: np.ndarray
@@ -69,6 +83,7 @@ class ContactState:
     jacobian: sp.csr_matrix
     stiffness: np.ndarray
     area: np.ndarray
+    pairing: np.ndarray | None = None
 
     @property
     def penetration(self) -> np.ndarray:
@@ -141,10 +156,15 @@ class NodeToPlate:
         values = np.column_stack([np.tile(self.normal, (n, 1)), -np.ones(n)])
         self._jacobian = _rows(n, columns, values, self.n_dofs)
 
-    def evaluate(self, u: np.ndarray) -> ContactState:
+    def evaluate(self, u: np.ndarray, pairing=None) -> ContactState:
+        """The gaps at ``u`` (``pairing`` is unused: a plate has one face)."""
         x = self.reference + u[self.dofs]
         gap = (x - self.point) @ self.normal - u[self.plate_dof]
         return ContactState(self.nodes, gap, self._jacobian, self.stiffness, self.area)
+
+    def pairing_holds(self, u: np.ndarray, pairing) -> bool:
+        """Always true: a plate has no pairing."""
+        return True
 
 
 class NodeToSegment:
@@ -178,19 +198,26 @@ class NodeToSegment:
         self.sign = np.where(outward, 1.0, -1.0)
         self.n_dofs = int(n_dofs)
 
-    def evaluate(self, u: np.ndarray) -> ContactState:
+    def _projections(self, u):
+        """Slave positions (n, 2); master edge vectors (m, 2) and squared lengths (m,);
+        the projection ``xi`` clipped to [0, 1] (n, m), the nearest point (n, m, 2) and
+        the distance (n, m) of every slave node on every master edge."""
         disp = u[self.nodal_dofs.T]  # (n_nodes, 2)
         xs = self.points[self.nodes] + disp[self.nodes]
         xa = self.points[self.master[:, 0]] + disp[self.master[:, 0]]
-        xb = self.points[self.master[:, 1]] + disp[self.master[:, 1]]
-        tangent = xb - xa
+        tangent = self.points[self.master[:, 1]] + disp[self.master[:, 1]] - xa
         length2 = np.einsum("ij,ij->i", tangent, tangent)
-        # projection of every slave node on every master edge, clipped to the edge
         xi = np.einsum("sij,ij->si", xs[:, None, :] - xa[None], tangent) / length2
         xi = np.clip(xi, 0.0, 1.0)
         nearest = xa[None] + xi[..., None] * tangent[None]
         distance = np.linalg.norm(xs[:, None, :] - nearest, axis=2)
-        edge = np.argmin(distance, axis=1)
+        return xs, tangent, length2, xi, nearest, distance
+
+    def evaluate(self, u: np.ndarray, pairing=None) -> ContactState:
+        """The gaps at ``u``, each slave node on its nearest master edge or, if given, on
+        ``pairing`` (n,) master edge indices (as ``ContactState.pairing``)."""
+        xs, tangent, length2, xi, nearest, distance = self._projections(u)
+        edge = np.argmin(distance, axis=1) if pairing is None else np.asarray(pairing)
         rows = np.arange(len(self.nodes))
         xi = xi[rows, edge]
         t = tangent[edge] / np.sqrt(length2[edge])[:, None]
@@ -201,4 +228,13 @@ class NodeToSegment:
                                    self.nodal_dofs[:, b].T])
         values = np.column_stack([normal, -(1.0 - xi)[:, None] * normal, -xi[:, None] * normal])
         jacobian = _rows(len(self.nodes), columns, values, self.n_dofs)
-        return ContactState(self.nodes, gap, jacobian, self.stiffness, self.area)
+        return ContactState(self.nodes, gap, jacobian, self.stiffness, self.area, edge)
+
+    def pairing_holds(self, u: np.ndarray, pairing) -> bool:
+        """Whether each slave node's edge in ``pairing`` is, at ``u``, its nearest master
+        edge or one that shares a vertex with it (the node sits at that vertex)."""
+        nearest = np.argmin(self._projections(u)[-1], axis=1)
+        held = self.master[np.asarray(pairing)]
+        near = self.master[nearest]
+        shared = (held[:, :, None] == near[:, None, :]).any(axis=(1, 2))
+        return bool(np.all(shared))

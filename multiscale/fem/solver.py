@@ -13,6 +13,18 @@ the applied forces and the reactions). A load step that does not converge is
 retried in halves (``max_cutbacks`` times); if it still fails,
 :class:`~multiscale.errors.ConvergenceError` names the load step, the load and
 the residual. No numbers come out of a failed solve.
+
+Node-to-segment contact pairs each slave node with its nearest master edge, and
+next to a vertex of the master polygon that choice, and the direction of the
+node's force, jumps (:mod:`multiscale.fem.contact`). When the pairing of an
+iteration comes back to one of an earlier iteration after it had changed, Newton's
+method is cycling between the two sides of a vertex; the pairing is then held for
+the rest of the load step, which makes the residual smooth, and the step
+converges to the equilibrium with that pairing. It is accepted if the held pairing
+is still adjacent to the nearest one (:meth:`NodeToSegment.pairing_holds`: each
+node's edge shares a vertex with its nearest edge), i.e. if the node sits at the
+vertex where the polygon's normal is set-valued and either edge's normal is a
+valid one; otherwise the pairing is released and the iterations go on.
 """
 
 from __future__ import annotations
@@ -76,6 +88,8 @@ class Timings:
     factorisation: float = 0.0
     iterations: int = 0
     total: float = 0.0
+    #: load steps (or cutbacks) in which a cycling contact pairing was held
+    held_pairings: int = 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -178,8 +192,15 @@ class Model:
                                                   * self.thickness_mm)
         return force, stiffness
 
-    def contact_states(self, u: np.ndarray) -> list:
-        return [c.evaluate(u) for c in self.contacts]
+    def contact_states(self, u: np.ndarray, pairings=None) -> list:
+        """The contacts' states at ``u``, with the given ``pairings`` (one per contact,
+        as ``ContactState.pairing``) or, if None, each node on its nearest edge."""
+        pairings = [None] * len(self.contacts) if pairings is None else pairings
+        return [c.evaluate(u, p) for c, p in zip(self.contacts, pairings, strict=True)]
+
+    def pairings_hold(self, u: np.ndarray, pairings) -> bool:
+        """Whether held ``pairings`` are still valid at ``u`` (``pairing_holds``)."""
+        return all(c.pairing_holds(u, p) for c, p in zip(self.contacts, pairings, strict=True))
 
     def von_mises(self, u: np.ndarray) -> np.ndarray:
         """Element-wise von Mises stress (n_elements,), MPa (Cauchy stress for neo-Hookean)."""
@@ -200,16 +221,30 @@ class Model:
         return out
 
 
+def _pairing_key(states) -> bytes:
+    """The node-to-segment pairings of ``states`` as one hashable value."""
+    return b"|".join(b"" if s.pairing is None else s.pairing.tobytes() for s in states)
+
+
 def _newton(model, u, fixed, free, values, external, options, timings):
     """Newton iterations at one load; returns (u, reactions, iterations, residual, states)."""
     u = u.copy()
     u[fixed] = values
     residual_norm = np.inf
+    held, seen, previous = None, set(), None  # the held pairing; the pairings met
     for iteration in range(1, options.max_iterations + 1):
         start = time.perf_counter()
         with np.errstate(invalid="ignore", divide="ignore"):  # inverted elements: NaN, a failure
             force, stiffness = model.internal(u)
-        states = model.contact_states(u)
+        states = model.contact_states(u, held)
+        if held is None:
+            key = _pairing_key(states)
+            if key != previous and key in seen:
+                held = [state.pairing for state in states]
+                timings.held_pairings += 1
+                log.debug("iteration %d: the contact pairing cycles; held", iteration)
+            seen.add(key)
+            previous = key
         for state in states:
             force = force + state.residual()
             stiffness = stiffness + state.tangent()
@@ -220,7 +255,10 @@ def _newton(model, u, fixed, free, values, external, options, timings):
         if not np.isfinite(residual_norm):
             return None, None, iteration, residual_norm, None
         if residual_norm <= options.rtol * scale:
-            return u, force, iteration - 1, residual_norm, states
+            if held is None or model.pairings_hold(u, held):
+                return u, force, iteration - 1, residual_norm, states
+            log.debug("iteration %d: the held pairing no longer holds; released", iteration)
+            held, seen, previous = None, set(), None
         start = time.perf_counter()
         matrix = stiffness[free][:, free].tocsc()
         try:
