@@ -17,8 +17,9 @@ the residual. No numbers come out of a failed solve.
 Node-to-segment contact pairs each slave node with its nearest master edge, and
 next to a vertex of the master polygon that choice, and the direction of the
 node's force, jumps (:mod:`multiscale.fem.contact`). When the pairing of an
-iteration comes back to one of an earlier iteration after it had changed, Newton's
-method is cycling between the two sides of a vertex; the pairing is then held for
+iteration comes back, for the second time, to one of an earlier iteration after
+it had changed, Newton's method is cycling between the two sides of a vertex
+(once may be the transient of a forming contact); the pairing is then held for
 the rest of the load step, which makes the residual smooth, and the step
 converges to the equilibrium with that pairing. It is accepted if the held pairing
 is still adjacent to the nearest one (:meth:`NodeToSegment.pairing_holds`: each
@@ -221,6 +222,11 @@ class Model:
         return out
 
 
+#: A pairing met again after a change this many times is a cycle (not the transient of
+#: the first iterations, where a contact forms): it is held at the next return.
+_CYCLE_VISITS = 2
+
+
 def _pairing_key(states) -> bytes:
     """The node-to-segment pairings of ``states`` as one hashable value."""
     return b"|".join(b"" if s.pairing is None else s.pairing.tobytes() for s in states)
@@ -231,7 +237,7 @@ def _newton(model, u, fixed, free, values, external, options, timings):
     u = u.copy()
     u[fixed] = values
     residual_norm = np.inf
-    held, seen, previous = None, set(), None  # the held pairing; the pairings met
+    held, seen, previous = None, {}, None  # the held pairing; visits of each pairing
     for iteration in range(1, options.max_iterations + 1):
         start = time.perf_counter()
         with np.errstate(invalid="ignore", divide="ignore"):  # inverted elements: NaN, a failure
@@ -239,11 +245,12 @@ def _newton(model, u, fixed, free, values, external, options, timings):
         states = model.contact_states(u, held)
         if held is None:
             key = _pairing_key(states)
-            if key != previous and key in seen:
-                held = [state.pairing for state in states]
-                timings.held_pairings += 1
-                log.debug("iteration %d: the contact pairing cycles; held", iteration)
-            seen.add(key)
+            if key != previous:
+                seen[key] = seen.get(key, 0) + 1
+                if seen[key] > _CYCLE_VISITS:
+                    held = [state.pairing for state in states]
+                    timings.held_pairings += 1
+                    log.debug("iteration %d: the contact pairing cycles; held", iteration)
             previous = key
         for state in states:
             force = force + state.residual()
@@ -258,7 +265,7 @@ def _newton(model, u, fixed, free, values, external, options, timings):
             if held is None or model.pairings_hold(u, held):
                 return u, force, iteration - 1, residual_norm, states
             log.debug("iteration %d: the held pairing no longer holds; released", iteration)
-            held, seen, previous = None, set(), None
+            held, seen, previous = None, {}, None
         start = time.perf_counter()
         matrix = stiffness[free][:, free].tocsc()
         try:
