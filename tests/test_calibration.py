@@ -134,9 +134,9 @@ def test_the_ring_model_refuses_a_record_of_other_disks(tmp_path, capsys):
     from multiscale.ring.model import RingModel, Stiffness
 
     path = Calibration.default(disk_diameter_mm=20.0).to_json(tmp_path / "cal.json")
-    with pytest.raises(ConfigError, match="the fill has 44.0 mm disks"):
+    with pytest.raises(ConfigError, match="the fill has 43.7 mm disks"):
         RingModel.build(Ring(), "disk:44", Stiffness.from_file(path))
-    with pytest.warns(UserWarning, match="44.0 mm disks"):
+    with pytest.warns(UserWarning, match="43.7 mm disks"):
         model = RingModel.build(Ring(), "disk:44", Stiffness.from_file(path,
                                                                        allow_mismatch=True))
     assert model.n_disks == 16

@@ -32,7 +32,8 @@ from multiscale.ring.model import RingModel
 from multiscale.ring.relax import FORCE_TOLERANCE_N, Relaxation
 
 __all__ = ["CONTACT_THRESHOLD_N", "ContactNetwork", "Equilibrium", "Ramp", "Step",
-           "StepRecord", "quasi_static", "record_step", "relax_step", "shear_by_displacement"]
+           "StepRecord", "quasi_static", "record_step", "relax_step", "shear_by_displacement",
+           "MAX_SHEAR_DISPLACEMENT_MM"]
 
 log = logging.getLogger(__name__)
 
@@ -97,6 +98,10 @@ class Ramp:
     model : dict
         :meth:`RingModel.describe` of the model.
     shear : ShearSetup or None
+    ended : str
+        Why the loading of a displacement-driven shear stopped: ``"force"`` (the reaction
+        reached its largest value), ``"displacement"`` (the largest travel) or
+        ``"collapse: ..."``; ``""`` for the other ramps.
     """
 
     kind: str
@@ -104,13 +109,14 @@ class Ramp:
     states: np.ndarray
     model: dict
     shear: ShearSetup | None = None
+    ended: str = ""
 
     def column(self, name: str) -> np.ndarray:
         """One field of every step as an array."""
         return np.array([getattr(s, name) for s in self.steps])
 
     def to_dict(self) -> dict:
-        return {"kind": self.kind, "model": self.model,
+        return {"kind": self.kind, "model": self.model, "ended": self.ended,
                 "shear": None if self.shear is None else self.shear.to_dict(),
                 "steps": [asdict(s) for s in self.steps],
                 "states": np.asarray(self.states).tolist()}
@@ -123,7 +129,7 @@ class Ramp:
                           for s in data["steps"])
             shear = None if data.get("shear") is None else ShearSetup.from_dict(data["shear"])
             return cls(data["kind"], steps, np.asarray(data["states"], dtype=float),
-                       data["model"], shear)
+                       data["model"], shear, str(data.get("ended", "")))
         except (AttributeError, KeyError, TypeError, ValueError) as exc:
             raise ConfigError(f"ramp record is malformed ({type(exc).__name__}: {exc})") \
                 from None
@@ -334,9 +340,17 @@ def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearS
                 model.describe(), shear)
 
 
+#: Default largest travel of the driven element, mm: 10 % of the cavity's radius, far
+#: beyond the strains of a G fit (the paper's gamma reaches ~0.1) and before a
+#: frictionless ring, a mechanism in shear, folds its cells.
+MAX_SHEAR_DISPLACEMENT_MM = 10.0
+
+
 def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, steps: int,
-                          unload: bool = True, max_displacement_mm: float = 30.0,
-                          first_step_mm: float = 0.02, force_tolerance_n: float = FORCE_TOLERANCE_N,
+                          unload: bool = True,
+                          max_displacement_mm: float = MAX_SHEAR_DISPLACEMENT_MM,
+                          first_step_mm: float = 0.02,
+                          force_tolerance_n: float = FORCE_TOLERANCE_N,
                           contact_threshold_n: float = CONTACT_THRESHOLD_N,
                           stability: bool = False, progress: bool = False, label: str = "",
                           max_steps: int = 2_000_000, fixed_cell: int = 0) -> Ramp:
@@ -347,14 +361,19 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
     the cord or pressure of ``base`` stays on. The displacement grows in steps sized so
     that the reaction rises by about ``max_force_n / steps`` each (from the secant of the
     last step, between half and twice the last step), until the reaction reaches
-    ``max_force_n`` or the displacement ``max_displacement_mm``; with ``unload`` the same
-    displacements are then taken back to zero. The first state (u = 0) is recorded too.
+    ``max_force_n`` or the displacement ``max_displacement_mm`` (the last step is cut to
+    end there); with ``unload`` the same displacements are then taken back to zero. The
+    first state (u = 0) is recorded too. A step in which the ring collapses (a cell
+    folds: the frictionless ring is a mechanism in shear) ends the loading branch there:
+    it is logged, the ramp unloads from the last converged state, and
+    ``Ramp.ended`` says so.
     """
-    from multiscale.errors import ParameterError
+    from multiscale.errors import ParameterError, RingCollapseError
 
-    if max_force_n <= 0 or steps < 1:
-        raise ParameterError(f"shear needs max_force_n > 0 and steps >= 1, got "
-                             f"{max_force_n!r} and {steps!r}")
+    if max_force_n <= 0 or steps < 1 or max_displacement_mm <= 0:
+        raise ParameterError(f"shear needs max_force_n > 0, steps >= 1 and "
+                             f"max_displacement_mm > 0, got {max_force_n!r}, {steps!r} and "
+                             f"{max_displacement_mm!r}")
     setup = ShearSetup.at(model, x0, fixed_cell=fixed_cell, control="displacement")
     target = max_force_n / steps
     bar = None
@@ -365,6 +384,7 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
                    leave=False)
     records: list[Step] = []
     x = np.array(x0, dtype=float)
+    ended = "force"
 
     def advance(u: float) -> Step:
         nonlocal x
@@ -382,20 +402,27 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
 
     try:
         advance(0.0)
-        u, du = 0.0, float(first_step_mm)
+        u, du = 0.0, min(float(first_step_mm), max_displacement_mm)
         path = [0.0]
         while True:
+            try:
+                step = advance(u + du)
+            except RingCollapseError as exc:
+                ended = f"collapse: {exc}"
+                log.warning("%s: the loading stops at u = %.4g mm (%s)", label or "shear", u,
+                            exc)
+                break
             u += du
-            step = advance(u)
             path.append(u)
             force = step.record.shear_force_n
-            if force >= max_force_n or u >= max_displacement_mm:
+            if force >= max_force_n:
+                break
+            if u >= max_displacement_mm * (1.0 - 1e-12):
+                ended = "displacement"
                 break
             rise = force - records[-2].record.shear_force_n
-            if rise > 0:
-                du = float(np.clip(target * du / rise, 0.5 * du, 2.0 * du))
-            else:
-                du = 2.0 * du
+            du = float(np.clip(target * du / rise, 0.5 * du, 2.0 * du)) if rise > 0 else 2 * du
+            du = min(du, max_displacement_mm - u)
         if unload:
             for back in path[-2::-1]:
                 advance(back)
@@ -403,4 +430,4 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
         if bar is not None:
             bar.close()
     return Ramp("shear", tuple(s.record for s in records), np.array([s.x for s in records]),
-                model.describe(), setup)
+                model.describe(), setup, ended)

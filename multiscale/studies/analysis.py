@@ -147,7 +147,9 @@ class ShearCurve:
     Attributes
     ----------
     pressure_mpa : float
-        The ramp's pressure.
+        The ramp's nominal pressure (the study's, which names its files).
+    start_pressure_mpa : float
+        The equivalent pressure of the state it starts from (the bulk ramp's nearest).
     force_n, stress_mpa : arrays
         Tangential force F (N) and :math:`\sigma = F/(2 R h)` (MPa).
     strain, strain_norm : arrays
@@ -164,6 +166,7 @@ class ShearCurve:
     """
 
     pressure_mpa: float
+    start_pressure_mpa: float
     force_n: np.ndarray
     stress_mpa: np.ndarray
     strain: np.ndarray
@@ -177,8 +180,10 @@ class ShearCurve:
     dissipated_nmm: np.ndarray
 
 
-def shear_curve(model: RingModel, ramp: Ramp) -> ShearCurve:
-    """The :class:`ShearCurve` of ``ramp``."""
+def shear_curve(model: RingModel, ramp: Ramp, nominal_pressure_mpa: float | None = None
+                ) -> ShearCurve:
+    """The :class:`ShearCurve` of ``ramp``; ``nominal_pressure_mpa`` names it (default: the
+    equivalent pressure at its start)."""
     cavity = np.asarray(ramp.states)[:, model.cavity_nodes]
     fits = [fit_ellipse(x) for x in cavity]
     # the sign of the strain is that of the imposed shear (its direction tensor), not of
@@ -190,7 +195,9 @@ def shear_curve(model: RingModel, ramp: Ramp) -> ShearCurve:
     up = np.zeros(len(force), dtype=bool)
     up[: top + 1] = True
     return ShearCurve(
-        pressure_mpa=float(ramp.steps[0].pressure_mpa), force_n=force,
+        pressure_mpa=float(ramp.steps[0].pressure_equivalent_mpa
+                           if nominal_pressure_mpa is None else nominal_pressure_mpa),
+        start_pressure_mpa=float(ramp.steps[0].pressure_equivalent_mpa), force_n=force,
         stress_mpa=shear_stress(force, model.ring.outer_radius, model.ring.height),
         strain=strain, strain_norm=affine_shear_strain(cavity),
         a_mm=np.array([f.semi_major for f in fits]),
@@ -281,7 +288,7 @@ class ConfigurationAnalysis:
 def _row(bc: BulkCurve, sc: ShearCurve, fit: ShearModulusFit | None, ramp: Ramp,
          e: float) -> TableRow:
     up = np.flatnonzero(bc.loading)
-    p = sc.pressure_mpa
+    p = sc.start_pressure_mpa
     i = up[int(np.argmin(np.abs(bc.pressure_mpa[up] - p)))]
     b = float(bc.bulk_modulus_mpa[i])
     if fit is None:
@@ -301,7 +308,8 @@ def analyse_configuration(run: ConfigurationRun) -> ConfigurationAnalysis:
     e = model.stiffness.youngs_modulus_mpa
     window = run.spec.shear.force_window_n
     bc = bulk_curve(model, run.bulk)
-    curves = tuple(shear_curve(model, ramp) for ramp in run.shears)
+    curves = tuple(shear_curve(model, ramp, p)
+                   for ramp, p in zip(run.shears, run.spec.shear.pressures_mpa, strict=True))
     fits = tuple(fit_shear(sc, window) for sc in curves)
     rows = tuple(_row(bc, sc, fit, ramp, e)
                  for sc, fit, ramp in zip(curves, fits, run.shears, strict=True))

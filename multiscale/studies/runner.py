@@ -165,7 +165,8 @@ def run_configuration(spec: StudySpec, conf: ConfigurationSpec, model: RingModel
     bulk_reused = bulk is not None
     if bulk is None:
         log.info("%s: bulk ramp, %d steps", conf.name, conf.bulk.n_states)
-        bulk = quasi_static(model, conf.bulk.loads(spec.ring), model.initial_state(),
+        bulk = quasi_static(model, conf.bulk.loads(spec.ring, conf.shear.pressures_mpa),
+                            model.initial_state(),
                             kind="bulk",
                             force_tolerance_n=tol, progress=progress, label=conf.name,
                             stability=conf.bulk.stability)

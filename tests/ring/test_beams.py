@@ -17,7 +17,7 @@ from multiscale.ring import RingModel, Stiffness, bulk_loads, kernel_load, quasi
 from multiscale.ring import _kernels as kern
 from multiscale.ring._wall_contact import closest_node_segment
 from multiscale.ring.loads import KernelLoad, Load
-from multiscale.ring.ramp import shear_by_displacement
+from multiscale.ring.ramp import MAX_SHEAR_DISPLACEMENT_MM, shear_by_displacement
 from multiscale.ring.relax import FORCE_TOLERANCE_N
 from multiscale.ring.structure import AsBuilt
 
@@ -250,8 +250,8 @@ def test_stiffer_hinges_never_let_the_cord_shorten_more_with_disks():
 # ----------------------------------------------------------------- 6. shear
 @pytest.fixture(scope="module")
 def sheared():
-    """~20 s: the reaction stays below 0.4 N up to u = 41 mm (the ring turns about the
-    clamp on its hinges), so the controller doubles u for 11 steps."""
+    """~15 s: the reaction stays below 0.4 N (the ring turns about the clamp on its
+    hinges), so the controller doubles u until the largest travel, 10 mm."""
     model = RingModel.build(RING, "disk:45", Stiffness.default())
     load = Load(cord_tension_n=20.0)
     x0 = model.relax(model.initial_state(), kernel_load(model, load)).x
@@ -281,12 +281,12 @@ def test_the_grips_reaction_is_balanced_by_the_clamp(sheared):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="shear_by_displacement overshoots max_displacement_mm: "
-                   "the step doubles while the reaction barely rises and the test u >= max "
-                   "comes after the step (disk:45, T = 20 N: u reaches 40.94 mm > 30 mm)")
+@pytest.mark.slow
 def test_the_shear_stops_at_the_largest_displacement(sheared):
     _, _, ramp = sheared
-    assert ramp.column("shear_displacement_imposed_mm").max() <= 30.0
+    u = ramp.column("shear_displacement_imposed_mm")
+    assert u.max() == pytest.approx(MAX_SHEAR_DISPLACEMENT_MM, rel=1e-12)
+    assert ramp.ended == "displacement"
 
 
 @pytest.mark.slow

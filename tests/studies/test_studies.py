@@ -78,26 +78,29 @@ def test_the_outputs_round_trip(reduced):
     curve = read_csv(d / "bulk.csv")
     a = bulk.column("cavity_area_mm2")
     assert np.allclose(curve["area_strain"], (a[0] - a) / a[0], rtol=1e-12, atol=1e-15)
-    assert len(curve["loading"]) == 9 and curve["loading"].sum() == 5  # 0..4..0
+    # 4 equal steps to 0.03 MPa and the two shear pressures, 0.01 and 0.02, and back
+    assert len(curve["loading"]) == 13 and curve["loading"].sum() == 7
     vtu = read_state_vtu(d / "bulk_max_load.vtu")
-    assert len(vtu["walls"]) == 80 and len(vtu["disk_radii"]) == 16
-    assert np.allclose(vtu["disk_radii"], 22.5)
+    assert len(vtu["walls"]) == bulk.model["n_segments"] and len(vtu["disk_radii"]) == 16
+    assert np.allclose(vtu["disk_radii"], 22.5 - 0.15)  # printed 0.3 mm smaller
     table = json.loads((d / "table.json").read_text())
     assert [r["pressure_mpa"] for r in table["rows"]] == [0.01, 0.02]
-    assert table["perturbation_entropy"] == {"bulk": [0, 1], "shear": [[0, 2, 0], [0, 2, 1]]}
+    assert table["as_built"]["seed"] == 0 and table["as_built"]["imperfection_mm"] == 0.3
     rows = read_csv(d / "table.csv")
     assert list(rows["pressure_mpa"]) == [0.01, 0.02]
-    assert np.allclose(rows["G_over_B"], rows["G_mpa"] / rows["B_mpa"], rtol=1e-14)
-    # sign conventions: the loaded segment moves along the dead force at every loading
-    # step (positive work of the force), and the signed strain of the first sheared step
-    # is its norm (positive) by construction
+    # G is not fitted (nan) where the frictionless ring never reaches the window
+    assert np.allclose(rows["G_over_B"], rows["G_mpa"] / rows["B_mpa"], rtol=1e-14,
+                       equal_nan=True)
+    # sign conventions: the driven element moves along its direction at every loading
+    # step, and a positive displacement gives a positive reaction and a positive strain
+    # (signed along the imposed shear, never larger than its norm)
     for p in (0.01, 0.02):
         ramp = Ramp.from_json(d / f"shear_{p:g}.json")
         top = int(np.argmax(ramp.column("shear_force_n")))
         assert np.all(np.diff(ramp.column("shear_displacement_mm")[: top + 1]) > 0)
+        assert np.all(ramp.column("shear_force_n")[1: top + 1] > 0)
         shear = read_csv(d / f"shear_{p:g}.csv")
         assert shear["strain"][1] > 0
-        assert shear["strain"][1] == pytest.approx(shear["strain_norm"][1], rel=1e-12)
         assert np.all(np.abs(shear["strain"]) <= shear["strain_norm"] + 1e-15)
 
 
