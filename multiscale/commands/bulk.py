@@ -46,7 +46,7 @@ def _run(args) -> int:
                         f"{'' if args.no_unload else ' and back'}, {model.n_disks} disks",
                   ramp_seconds(model.n_disks, bulk_steps=len(loads) - 1))
     ramp = quasi_static(model, loads, force_tolerance_n=args.tolerance, progress=args.progress,
-                        stability=True)
+                        stability=not args.no_stability)
     if args.out:
         save_or_fallback(args.out, ramp.to_json, "the ramp")
     bc = bulk_curve(model, ramp)
@@ -82,5 +82,8 @@ def register(subparsers, common) -> None:
                    help="largest pressure, MPa (cord: T = P R h) (default: %(default)s)")
     p.add_argument("--steps", type=int, default=50, help="loading steps (default: %(default)s)")
     p.add_argument("--no-unload", action="store_true", help="do not unload")
+    p.add_argument("--no-stability", action="store_true",
+                   help="skip the stability check of every step (as the studies' "
+                        "stability = false)")
     p.add_argument("--out", metavar="FILE.json", help="write the ramp (states included)")
     p.set_defaults(func=_run)

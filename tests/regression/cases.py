@@ -176,6 +176,13 @@ FEM_FORCES = "1,5,20,50"
 FEM_MESH = "0.005"
 RTOL = 1e-9
 
+#: The options of the idealised ring of before the beams (issue "the physical ring, part
+#: 1"): one bond per wall, perfect, disks as enumerated, walls that do not touch, the
+#: closed-form linear springs, no stability check (the bulk command had none).
+IDEAL_RING = ("--segment-length", 0, "--imperfection", 0, "--clearance", 0,
+              "--no-wall-contact", "--calibration", "default", "--contact-law", "linear",
+              "--no-stability")
+
 CASES = (
     Case("enumerate_N7_400", ("enumerate", "--particles", 7, "--trials", 400, "--seed", 0,
                               "--workers", 1), "enumeration", 0.0,
@@ -194,11 +201,14 @@ CASES = (
          "FEM calibration record without its hinge (k_theta): contact springs, k_s "
          "(reference: commit 15238f6: the wall pulled is the printed one, two full "
          "filleted necks, k_s 1773 N/mm; 2436 N/mm at 8ccc04c with half necks)"),
-    Case("bulk_cord_N7", ("bulk", "--fill", N7, "--steps", 5), "ramp", RTOL,
-         "cord bulk ramp of the 7-particle ring, 5 steps and unloading"),
+    Case("bulk_cord_N7", ("bulk", "--fill", N7, "--steps", 5, *IDEAL_RING), "ramp", RTOL,
+         "cord bulk ramp of the 7-particle ring, 5 steps and unloading (the idealised ring "
+         "of hinged bars with the closed-form stiffnesses: the model of 8ccc04c)"),
     Case("bulk_pressure_disk45", ("bulk", "--fill", "disk:45", "--load", "pressure",
-                                  "--max-pressure", 0.05, "--steps", 4, "--no-unload"),
-         "ramp", RTOL, "pressure bulk ramp, one 45 mm disk per cell, 4 steps"),
+                                  "--max-pressure", 0.05, "--steps", 4, "--no-unload",
+                                  *IDEAL_RING),
+         "ramp", RTOL, "pressure bulk ramp, one 45 mm disk per cell, 4 steps (the "
+         "idealised ring, as bulk_cord_N7)"),
     Case("shear_N7", ("shear", "--fill", N7, "--pressure", 0.03, "--steps", 3,
                       "--max-force", 6.0, "--window", 1.0, 6.0, "--no-unload"), "ramp", RTOL,
          "shear ramp of the 7-particle ring at 0.03 MPa, 3 steps to 6 N"),
