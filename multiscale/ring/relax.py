@@ -23,7 +23,7 @@ from multiscale.ring.loads import NO_LOAD, KernelLoad
 if TYPE_CHECKING:
     from multiscale.ring.model import RingModel
 
-__all__ = ["FORCE_TOLERANCE_N", "Relaxation", "relax"]
+__all__ = ["BEAM_DT_MAX", "FORCE_TOLERANCE_N", "Relaxation", "fire_params", "relax"]
 
 log = logging.getLogger(__name__)
 
@@ -64,9 +64,23 @@ class Relaxation:
         return float(self.parts[: kern.PRESSURE].sum())
 
 
+#: FIRE's largest step over 1/sqrt(Gershgorin bound) for the beam model: below 2, the
+#: stability limit of the semi-implicit Euler step at the largest curvature (the bound is
+#: above it). The hinged-bar model keeps the factor 1 (dt 0.1, factor 10) of its stored
+#: ramps; 1.8 converges the 7-particle ring under the cord in 2.4 times fewer steps.
+BEAM_DT_MAX = 1.8
+
+
+def fire_params(model: RingModel) -> FireParams:
+    """FIRE's parameters for ``model`` (time steps in units of 1/sqrt(its bound))."""
+    if model.as_built.beams:
+        return FireParams(dt=0.1, dt_max_factor=BEAM_DT_MAX / 0.1)
+    return FireParams(dt=0.1, dt_max_factor=10.0)
+
+
 def relax(model: RingModel, x, load: KernelLoad = NO_LOAD,
           force_tolerance_n: float = FORCE_TOLERANCE_N,
-          max_steps: int = 2_000_000, fire: FireParams = FireParams(dt=0.1, dt_max_factor=10.0),
+          max_steps: int = 2_000_000, fire: FireParams | None = None,
           chunk: int = 50_000, where: str = "") -> Relaxation:
     """FIRE-minimise from ``x`` under ``load`` until every force is below the tolerance.
 
@@ -81,6 +95,7 @@ def relax(model: RingModel, x, load: KernelLoad = NO_LOAD,
         if walls pass through walls or disks leave their cells.
     """
     tol = positive_length("force_tolerance_n", force_tolerance_n, ParameterError)
+    fire = fire_params(model) if fire is None else fire
     x = np.ascontiguousarray(x, dtype=float).reshape(-1, 2).copy()
     v = np.zeros_like(x)
     dt = fire.dt / math.sqrt(model.stiffest_rate())
