@@ -1,103 +1,90 @@
-"""Benchmark of the ring DEM (issue 6).
+"""Benchmark of the ring DEM as built (issue "the physical ring, part 1").
 
-1. The 7-particle ring (112 disks, 64 nodes): a 50-step cord ramp (loading) and
-   shear ramps (12 loading steps) at 5 pressures; wall-clock seconds.
-2. Scaling with the number of cells (16, 64, 256): time of one force evaluation
-   and of one compiled FIRE step (5000 steps timed) of a ring with one disk per
-   cell (0.98 of the largest disk that fits its cell), under 0.01 MPa (wall clock,
-   and CPU time, which is steadier on a shared machine).
+1. ``multiscale run``'s work: the default study (the 7-particle ring as built: beams,
+   wall contact, the 0.3 mm imperfection, printed disks, FEM-calibrated power-law
+   contacts; the cord ramp up and down with the stability check, displacement-driven
+   shear at 5 pressures), wall-clock and CPU seconds, FIRE steps per load step.
+2. One displacement-driven shear step of the 25-particle ring (400 disks) from a
+   state under the cord (target < 2 s).
+3. One force evaluation and one FIRE step of the 7-particle ring as built, against the
+   idealised ring of hinged bars.
 
-Run: ``.venv/bin/python benchmarks/bench_ring.py [PACKINGS.json:K]``.
+Run: ``.venv/bin/python benchmarks/bench_ring.py [--quick]``. Prints JSON.
 """
 
 from __future__ import annotations
 
+import json
 import sys
+import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
 
-from multiscale.errors import MultiscaleError
 from multiscale.geometry import Ring
-from multiscale.ring.loads import (
-    Load,
-    ShearSetup,
-    bulk_loads,
-    kernel_load,
-    quasi_static,
-    shear_loads,
-)
-from multiscale.ring.model import RingModel
+from multiscale.ring import RingModel
+from multiscale.ring.loads import Load, kernel_load
+from multiscale.ring.ramp import shear_by_displacement
+from multiscale.ring.structure import AsBuilt
+from multiscale.studies.pipeline import run_study
+from multiscale.studies.spec import default_study
 
-ROOT = Path(__file__).resolve().parents[1]
+N7 = "studies/packings/N7/packings.json:0"
 
 
-def seven_particle(spec: str) -> dict:
-    model = RingModel.build(Ring(), spec)
-    model.relax(model.initial_state())  # compile
-    t0 = time.perf_counter()
-    ring = model.ring
-    bulk = quasi_static(model, bulk_loads(0.07 * ring.outer_radius * ring.height, 50,
-                                          unload=False, kind="cord"))
-    t_bulk = time.perf_counter() - t0
-    t1 = time.perf_counter()
-    p_eq = bulk.column("pressure_equivalent_mpa")
-    for p in (0.01, 0.02, 0.03, 0.045, 0.06):
-        i = int(np.argmin(np.abs(p_eq - p)))
-        start = model.relax(bulk.states[i], kernel_load(model, Load(pressure_mpa=p))).x
-        setup = ShearSetup.at(model, start)
-        quasi_static(model, shear_loads(p, 12.0, 12, unload=False), start, shear=setup,
-                     kind="shear")
-    t_shear = time.perf_counter() - t1
-    return {"disks": model.n_disks, "nodes": model.n_nodes, "bulk_s": t_bulk,
-            "shear_s": t_shear, "total_s": t_bulk + t_shear}
+def _clock():
+    return time.perf_counter(), time.process_time()
 
 
-def scaling(n_cells: int) -> dict:
-    ring = Ring(n_cells=n_cells, inner_radius=102.46 * n_cells / 16,
-                outer_radius=102.46 * n_cells / 16 + 45.35)
-    model = RingModel.build(ring, f"disk:{0.98 * ring.largest_disk_diameter}")
-    x = model.initial_state()
-    kl = kernel_load(model, Load(pressure_mpa=0.01))
-    model.energy_and_forces(x, kl)
-    t0 = time.perf_counter()
-    for _ in range(2000):
-        model.energy_and_forces(x, kl)
-    t_eval = (time.perf_counter() - t0) / 2000
-    try:  # load the compiled loop (numba's cache) before timing it
-        model.relax(x, kl, max_steps=1, chunk=1)
-    except MultiscaleError:
-        pass
-    t1, c1 = time.perf_counter(), time.process_time()
-    steps = 0
-    try:
-        steps = model.relax(x, kl, max_steps=5000, chunk=5000).n_steps
-    except MultiscaleError as exc:  # a step limit is expected: we time 5000 steps
-        steps = 5000 if "step limit" in str(exc) else 0
-    per_step = (time.perf_counter() - t1) / max(steps, 1)
-    cpu_per_step = (time.process_time() - c1) / max(steps, 1)
-    return {"cells": n_cells, "eval_us": 1e6 * t_eval, "step_us": 1e6 * per_step,
-            "step_cpu_us": 1e6 * cpu_per_step, "fire_steps": steps}
+def main_job(quick: bool) -> dict:
+    spec = default_study(N7, quick=quick)
+    with tempfile.TemporaryDirectory() as out:
+        wall, cpu = _clock()
+        result = run_study(spec, out, progress=False)
+        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    run = result.runs[0] if hasattr(result, "runs") else None
+    out = {"quick": quick, "wall_s": wall, "cpu_s": cpu}
+    if run is not None:
+        steps = [s.fire_steps for r in (run.bulk, *run.shears) for s in r.steps]
+        out.update(load_steps=len(steps), fire_steps_per_load_step=float(np.mean(steps)))
+    return out
 
 
-def main(argv):
-    spec = str(ROOT / "multiscale/data/packings/N7/packings.json:0")
-    if len(argv) > 1 and not argv[1].startswith("--"):
-        spec = argv[1]
-    if not Path(spec.rpartition(":")[0] or spec).exists():
-        spec = str(ROOT / "tests/dem/data/n7_packing.json:0")
-    r = seven_particle(spec) if "--scaling-only" not in argv else None
-    if r:
-        print(f"7-particle ring ({r['disks']} disks, {r['nodes']} nodes): 50-step bulk ramp "
-              f"{r['bulk_s']:.1f} s, shear at 5 pressures {r['shear_s']:.1f} s, "
-              f"total {r['total_s']:.1f} s (target < 60 s)")
-    for n in (16, 64, 256):
-        s = scaling(n)
-        print(f"{s['cells']:>4} cells: force evaluation {s['eval_us']:.1f} us, FIRE step "
-              f"{s['step_us']:.1f} us ({s['step_us'] / s['cells']:.2f} us per cell, "
-              f"{s['fire_steps']} steps timed; cpu {s['step_cpu_us']:.1f} us per step)")
+def shear_step_25() -> dict:
+    ring = Ring()
+    model = RingModel.build(ring, "random:25", seed=1)
+    load = Load(cord_tension_n=0.02 * ring.outer_radius * ring.height)
+    x0 = model.relax(model.initial_state(), kernel_load(model, load)).x
+    shear_by_displacement(model, x0, load, 1.0, 1, unload=False, max_displacement_mm=0.02)
+    wall, cpu = _clock()
+    ramp = shear_by_displacement(model, x0, load, 1.0, 1, unload=False,
+                                 max_displacement_mm=0.05, first_step_mm=0.05)
+    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    steps = len(ramp.steps) - 1  # the u = 0 state is a relaxation too
+    return {"disks": model.n_disks, "wall_nodes": model.n_nodes,
+            "seconds_per_step": wall / (steps + 1), "cpu_per_step": cpu / (steps + 1),
+            "fire_steps": [s.fire_steps for s in ramp.steps]}
+
+
+def evaluation_cost() -> dict:
+    ring = Ring()
+    out = {}
+    for name, built in (("as built", AsBuilt()), ("hinged bars", AsBuilt.ideal())):
+        model = RingModel.build(ring, N7, as_built=built)
+        x = model.initial_state()
+        contacts = model.wall_contacts(x)
+        model.energy_and_forces(x, contacts=contacts)
+        n = 2000
+        t = time.perf_counter()
+        for _ in range(n):
+            model.energy_and_forces(x, contacts=contacts)
+        out[name] = {"points": model.n_nodes + model.n_disks,
+                     "evaluation_us_with_python_overhead": (time.perf_counter() - t) / n * 1e6}
+    return out
 
 
 if __name__ == "__main__":
-    main(sys.argv)
+    quick = "--quick" in sys.argv
+    report = {"evaluation": evaluation_cost(), "shear_step_25_particles": shear_step_25(),
+              "main_job": main_job(quick)}
+    print(json.dumps(report, indent=2))

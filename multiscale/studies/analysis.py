@@ -43,6 +43,7 @@ from multiscale.measure import (
     shear_stress,
     signed_shear_strain,
 )
+from multiscale.ring.estimates import HandEstimates, hand_estimates
 from multiscale.studies.trends import ConfigurationTrends, Verdict, configuration_trends, verdict
 
 if TYPE_CHECKING:
@@ -207,14 +208,31 @@ def shear_curve(model: RingModel, ramp: Ramp, nominal_pressure_mpa: float | None
         rearranged=ramp.column("rearranged"), dissipated_nmm=ramp.column("dissipated_nmm"))
 
 
-def fit_shear(curve: ShearCurve, force_window_n: tuple[float, float]) -> ShearModulusFit | None:
-    """G fitted to the loading branch of ``curve`` in the force window (None if it cannot)."""
+def fit_shear(curve: ShearCurve, force_window_n: tuple[float, float]
+              ) -> tuple[ShearModulusFit | None, tuple[float, float]]:
+    """G fitted to the loading branch of ``curve`` in the force window, and the window used.
+
+    Where the reaction never reaches the window (a frictionless ring is a mechanism in
+    shear: it turns on its hinges at a fraction of a newton) G is the small-strain slope
+    instead, fitted over the loading steps up to half the largest reaction (at least
+    three); the window returned says which. ``(None, window)`` if neither can be fitted.
+    """
     sel = curve.loading
+    f, g, s = curve.force_n[sel], curve.strain[sel], curve.stress_mpa[sel]
+    window = (float(force_window_n[0]), float(force_window_n[1]))
     try:
-        return shear_modulus(curve.force_n[sel], curve.strain[sel], curve.stress_mpa[sel],
-                             float(force_window_n[0]), float(force_window_n[1]))
+        return shear_modulus(f, g, s, *window), window
     except MultiscaleError:
-        return None
+        pass
+    top = float(np.max(f)) if len(f) else 0.0
+    if top <= 0.0:
+        return None, window
+    half = max(0.5 * top, float(np.sort(f)[min(2, len(f) - 1)]))
+    small = (0.0, half)
+    try:
+        return shear_modulus(f, g, s, *small), small
+    except MultiscaleError:
+        return None, small
 
 
 def compression_of(model: RingModel, ramp: Ramp, curve: BulkCurve,
@@ -248,6 +266,8 @@ class TableRow:
     G_over_B: float
     G_fit_r2: float
     G_fit_points: int
+    G_f_min_n: float
+    G_f_max_n: float
     ring_rotation_deg: float
     shear_rearrangements: int
 
@@ -283,21 +303,22 @@ class ConfigurationAnalysis:
     rows: tuple[TableRow, ...]
     compression: CompressionFraction | None
     trends: ConfigurationTrends
+    estimates: HandEstimates | None = None
 
 
-def _row(bc: BulkCurve, sc: ShearCurve, fit: ShearModulusFit | None, ramp: Ramp,
-         e: float) -> TableRow:
+def _row(bc: BulkCurve, sc: ShearCurve, fitted, ramp: Ramp, e: float) -> TableRow:
     up = np.flatnonzero(bc.loading)
     p = sc.start_pressure_mpa
     i = up[int(np.argmin(np.abs(bc.pressure_mpa[up] - p)))]
     b = float(bc.bulk_modulus_mpa[i])
+    fit, window = fitted
     if fit is None:
         g, r2, npts = math.nan, math.nan, 0
     else:
         g, r2, npts = fit.modulus, fit.r_squared, fit.n_points
     return TableRow(pressure_mpa=p, pressure_over_E=p / e, B_mpa=b, B_over_E=b / e, G_mpa=g,
                     G_over_E=g / e, G_over_B=g / b if b else math.nan, G_fit_r2=r2,
-                    G_fit_points=npts,
+                    G_fit_points=npts, G_f_min_n=window[0], G_f_max_n=window[1],
                     ring_rotation_deg=float(sc.ring_rotation_deg[sc.loading][-1]),
                     shear_rearrangements=int(np.sum(ramp.column("rearranged")[1:])))
 
@@ -310,16 +331,18 @@ def analyse_configuration(run: ConfigurationRun) -> ConfigurationAnalysis:
     bc = bulk_curve(model, run.bulk)
     curves = tuple(shear_curve(model, ramp, p)
                    for ramp, p in zip(run.shears, run.spec.shear.pressures_mpa, strict=True))
-    fits = tuple(fit_shear(sc, window) for sc in curves)
+    fitted = tuple(fit_shear(sc, window) for sc in curves)
+    fits = tuple(f for f, _ in fitted)
     rows = tuple(_row(bc, sc, fit, ramp, e)
-                 for sc, fit, ramp in zip(curves, fits, run.shears, strict=True))
+                 for sc, fit, ramp in zip(curves, fitted, run.shears, strict=True))
     fill = model.fill
     trends = configuration_trends(
         run.name, [r.pressure_over_E for r in rows], [r.G_over_E for r in rows],
         [r.B_over_E for r in rows], [r.G_over_B for r in rows], [r.G_fit_r2 for r in rows],
         single_disk_mm=fill.diameter_mm if fill.kind == "single" else None)
+    estimates = hand_estimates(model.ring, model.stiffness, model.radii_mm, model.disk_cells)
     return ConfigurationAnalysis(run.name, e, bc, curves, fits, tuple(window), rows,
-                                 compression_of(model, run.bulk, bc), trends)
+                                 compression_of(model, run.bulk, bc), trends, estimates)
 
 
 @dataclass(frozen=True, eq=False)

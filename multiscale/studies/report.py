@@ -22,6 +22,7 @@ from multiscale.io._atomic import write_atomic
 from multiscale.io.csv import write_csv, write_csv_rows
 from multiscale.io.json import write_json_atomic
 from multiscale.io.vtu import write_ramp_pvd, write_state_vtu
+from multiscale.ring.estimates import estimates_table
 from multiscale.studies.analysis import (
     NETWORK_THRESHOLD_N,
     BulkCurve,
@@ -104,15 +105,17 @@ def summary_text(title: str, seconds: float, reused: int, n_ramps: int,
              f"Computed in {seconds:.1f} s{reuse}. Pressures and moduli over the particles' "
              "Young's modulus E; B is the local slope dP/d(area strain) on the loading "
              "branch at the pressure of each shear ramp; G the slope of F/(2Rh) against the "
-             "cavity's affine shear strain (signed; for a circular start the paper's "
-             "(a - b)/(sqrt 2 r)) between the force window's limits.", "",
-             "| configuration | P (MPa) | P/E | B/E | G/E | G/B | R^2 of G |",
-             "|---|---|---|---|---|---|---|"]
+             "cavity's affine shear strain (signed along the imposed shear; for a circular "
+             "start the paper's (a - b)/(sqrt 2 r)) between the force window's limits, or, "
+             "where the reaction never reaches the window, the small-strain slope up to half "
+             "the largest reaction (last column).", "",
+             "| configuration | P (MPa) | P/E | B/E | G/E | G/B | R^2 of G | G fitted over F (N) |",
+             "|---|---|---|---|---|---|---|---|"]
     for c in confs:
         for r in c.rows:
             lines.append(f"| {c.name} | {r.pressure_mpa:g} | {r.pressure_over_E:.3g} | "
                          f"{_g(r.B_over_E)} | {_g(r.G_over_E)} | {_g(r.G_over_B)} | "
-                         f"{_g(r.G_fit_r2, '.2f')} |")
+                         f"{_g(r.G_fit_r2, '.2f')} | {r.G_f_min_n:.3g}-{r.G_f_max_n:.3g} |")
     lines += ["", "## Trends against P", "",
               "A quantity falls (rises) when it falls (rises) from every pressure to the next; "
               "otherwise it is mixed, and the least-squares slope (per unit of P/E) says where "
@@ -135,6 +138,7 @@ def summary_text(title: str, seconds: float, reused: int, n_ramps: int,
         lines.append(f"- Quality of the G fits: {int(np.sum(g < 0))} of {len(g)} negative, "
                      f"{int(np.sum(r2 < POOR_FIT_R2))} with R^2 < {POOR_FIT_R2:g}; median R^2 "
                      f"{np.nanmedian(r2):.2f} (range {np.nanmin(r2):.2f}-{np.nanmax(r2):.2f}).")
+    lines += _estimate_lines(confs)
     caveats = analysis.verdict.caveats
     if caveats:
         lines += ["", "## Caveats", ""] + [f"- {c.removeprefix('caveat: ')}" for c in caveats]
@@ -144,6 +148,28 @@ def summary_text(title: str, seconds: float, reused: int, n_ramps: int,
               "(`start.vtu`, `bulk_max_load.vtu`, `shear_P_max_force.vtu`) and every ramp "
               "as a ParaView time series (`bulk.pvd`, `shear_P.pvd`).", ""]
     return "\n".join(lines)
+
+
+def _estimate_lines(confs) -> list[str]:
+    """The measured moduli at the lowest shear pressure beside the hand estimates."""
+    lines = ["", "## Hand estimates", "",
+             "Each modulus at the lowest shear pressure beside its hand estimates "
+             "(`multiscale.ring.estimates`: the outer hoop t/(2R), both hoops, the hinged "
+             "outer wall flattening, the walls as pinned beams loaded by the disks, the "
+             "contacts in series); a ratio outside [0.5, 2] is flagged.", "",
+             "| configuration | estimate | modulus | estimate/E | measured/E | ratio | |",
+             "|---|---|---|---|---|---|---|"]
+    for c in confs:
+        if c.estimates is None or not c.rows:
+            continue
+        row = c.rows[0]
+        measured = {k: v for k, v in (("B_over_E", row.B_over_E), ("G_over_E", row.G_over_E))
+                    if np.isfinite(v)}
+        for e in estimates_table(c.estimates, measured):
+            lines.append(f"| {c.name} | {e['name']} | {e['modulus']} | "
+                         f"{_g(e['estimate_over_e'])} | {_g(e['measured_over_e'])} | "
+                         f"{_g(e['ratio'])} | {'flagged' if e['flag'] else ''} |")
+    return lines
 
 
 def write_study(out: Path, title: str, seconds: float, reused: int, n_ramps: int,
