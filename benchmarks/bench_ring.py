@@ -52,7 +52,7 @@ def main_job(quick: bool) -> dict:
 
 def shear_step_25() -> dict:
     ring = Ring()
-    model = RingModel.build(ring, "random:25", seed=1)
+    model = RingModel.build(ring, "random:25", seed=1000)  # the G/B study's seed
     load = Load(cord_tension_n=0.02 * ring.outer_radius * ring.height)
     x0 = model.relax(model.initial_state(), kernel_load(model, load)).x
     shear_by_displacement(model, x0, load, 1.0, 1, unload=False, max_displacement_mm=0.02)
