@@ -64,18 +64,27 @@ class Relaxation:
         return float(self.parts[: kern.PRESSURE].sum())
 
 
-#: FIRE's largest step over 1/sqrt(Gershgorin bound) for the beam model: below 2, the
-#: stability limit of the semi-implicit Euler step at the largest curvature (the bound is
-#: above it). The hinged-bar model keeps the factor 1 (dt 0.1, factor 10) of its stored
-#: ramps; 1.8 converges the 7-particle ring under the cord in 2.4 times fewer steps.
+#: FIRE's largest step over 1/sqrt(the curvature bound) for the beam model: below 2, the
+#: stability limit of the semi-implicit Euler step, where the bound holds (it counts 6
+#: disk-disk, 3 disk-wall and 2 wall-wall contacts per point). The hinged-bar model keeps
+#: the factor 1 (dt 0.1, factor 10) of its stored ramps; 1.8 converges the 7-particle
+#: ring under the cord in 2.4 times fewer steps.
 BEAM_DT_MAX = 1.8
 
 
+#: FIRE's parameters of the hinged-bar model, and the fall-back of the beam model.
+SAFE_FIRE = FireParams(dt=0.1, dt_max_factor=10.0)
+
+
 def fire_params(model: RingModel) -> FireParams:
-    """FIRE's parameters for ``model`` (time steps in units of 1/sqrt(its bound))."""
+    """FIRE's parameters for ``model`` (time steps in units of 1/sqrt(its bound)).
+
+    The beam model first tries the larger step :data:`BEAM_DT_MAX`; :func:`relax` falls
+    back to :data:`SAFE_FIRE` if that does not converge.
+    """
     if model.as_built.beams:
         return FireParams(dt=0.1, dt_max_factor=BEAM_DT_MAX / 0.1)
-    return FireParams(dt=0.1, dt_max_factor=10.0)
+    return SAFE_FIRE
 
 
 def relax(model: RingModel, x, load: KernelLoad = NO_LOAD,
@@ -95,7 +104,24 @@ def relax(model: RingModel, x, load: KernelLoad = NO_LOAD,
         if walls pass through walls or disks leave their cells.
     """
     tol = positive_length("force_tolerance_n", force_tolerance_n, ParameterError)
-    fire = fire_params(model) if fire is None else fire
+    if fire is not None:
+        return _minimise(model, x, load, tol, max_steps, fire, chunk, where)
+    fire = fire_params(model)
+    try:
+        return _minimise(model, x, load, tol, max_steps, fire, chunk, where)
+    except ConvergenceError as exc:
+        if fire == SAFE_FIRE:
+            raise
+        # many contacts on one node can make the curvature exceed the bound's estimate
+        # of it: the steps of 1.8/sqrt(bound) then oscillate; start again with the safe
+        # step of the hinged-bar model
+        log.info("%s: %s; again with FIRE's safe step", where or "relaxation", exc)
+        return _minimise(model, x, load, tol, max_steps, SAFE_FIRE, chunk, where)
+
+
+def _minimise(model: RingModel, x, load: KernelLoad, tol: float, max_steps: int,
+              fire: FireParams, chunk: int, where: str) -> Relaxation:
+    """The chunked FIRE run of :func:`relax` with the given parameters."""
     x = np.ascontiguousarray(x, dtype=float).reshape(-1, 2).copy()
     v = np.zeros_like(x)
     dt = fire.dt / math.sqrt(model.stiffest_rate())

@@ -164,7 +164,7 @@ def test_walls_pressed_together_touch_and_do_not_pass_through(collapsed):
 
 def test_a_disk_squeezed_between_walls_stays_in_its_cell():
     model = RingModel.build(RING, "disk:45", Stiffness.default(k_theta_nmm_per_rad=0.0))
-    x = _collapse(model, 0.2).x  # the disks hold the cells open; walls touch at 0.2 MPa
+    x = _collapse(model, 0.5).x  # the disks hold the cells open; walls touch at 0.5 MPa
     assert model.touching_walls(x) > 0
     c = model.contacts(x, threshold_n=1.0)
     assert len(c["pw"]) > 0  # disks are pressed by walls
@@ -314,7 +314,7 @@ def test_a_positive_displacement_gives_a_positive_reaction_and_strain(sheared):
 # ------------------------------------------------- 7. gradient, third law
 def test_forces_are_minus_the_gradient_with_walls_and_disks_touching():
     model = RingModel.build(RING, "disk:45", Stiffness.default(k_theta_nmm_per_rad=0.0))
-    x = _collapse(model, 0.2).x
+    x = _collapse(model, 0.5).x  # 8 wall pairs and 133 disk-wall contacts touch
     assert model.touching_walls(x) > 0 and len(model.contacts(x)["pw"]) > 0
     contacts = model.wall_contacts(x)
     load = kernel_load(model, Load(pressure_mpa=0.01, cord_tension_n=5.0))
