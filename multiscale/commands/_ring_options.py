@@ -36,6 +36,9 @@ def add_model_options(p) -> None:
                    help="disks printed smaller in diameter by this, mm (default: %(default)s)")
     p.add_argument("--no-wall-contact", action="store_true",
                    help="let walls pass through each other (the model before wall contact)")
+    p.add_argument("--corner-hinges", action="store_true",
+                   help="one spring of one neck's k_theta per cell corner (the hinged-bar "
+                        "model) instead of the printed necks on free hubs")
     p.add_argument("--calibration", metavar="fem|default|FILE.json", default="fem",
                    help="the stiffnesses: 'fem' the FEM of the ring's own parts for the fill's "
                         "disks (computed once, about 10 s, then cached under "
@@ -74,7 +77,7 @@ def as_built_from_args(args):
 
     segment = None if args.segment_length == 0 else args.segment_length
     return AsBuilt(segment, args.imperfection, args.seed, args.clearance,
-                   not args.no_wall_contact)
+                   not args.no_wall_contact, not args.corner_hinges)
 
 
 def stiffness_from_args(args):

@@ -132,7 +132,8 @@ class RingModel:
             stiffness = stiffness.resolve(ring, 2.0 * radii)
         check_applies(stiffness.calibration, ring, 2.0 * radii,  # the disks as printed
                       allow_mismatch=stiffness.allow_mismatch)
-        structure = WallStructure.build(ring, as_built.segment_length_mm, as_built.imperfection)
+        structure = WallStructure.build(ring, as_built.segment_length_mm, as_built.imperfection,
+                                        hubs=as_built.hinge_hubs)
         return cls(ring, stiffness, radii, disks.cells, disks.positions_mm, fill,
                    disks.cell_seeds, as_built, structure)
 

@@ -99,6 +99,10 @@ class AsBuilt:
         Disks are printed smaller in diameter by this (the export's clearance).
     wall_contact : bool
         Walls touch (node-to-segment penalty) instead of passing through each other.
+    hinge_hubs : bool
+        The hinges as printed: a neck at every wall end on a freely turning hub
+        (:func:`_hub_hinges`; a corner of two walls is two necks in series); else one
+        spring of one neck's stiffness per cell corner (the hinged-bar model).
     """
 
     segment_length_mm: float | None = DEFAULT_SEGMENT_MM
@@ -106,6 +110,7 @@ class AsBuilt:
     seed: int = 0
     disk_clearance_mm: float = DISK_CLEARANCE_MM
     wall_contact: bool = True
+    hinge_hubs: bool = True
 
     def __post_init__(self):
         if self.segment_length_mm is not None:
@@ -117,12 +122,13 @@ class AsBuilt:
         object.__setattr__(self, "disk_clearance_mm",
                            nonnegative_length("disk_clearance_mm", self.disk_clearance_mm))
         object.__setattr__(self, "wall_contact", bool(self.wall_contact))
+        object.__setattr__(self, "hinge_hubs", bool(self.hinge_hubs))
 
     @classmethod
     def ideal(cls) -> AsBuilt:
         """The idealised ring: walls as axial bonds, perfect, disks as enumerated, no
         wall contact (the model before walls bent)."""
-        return cls(None, 0.0, 0, 0.0, False)
+        return cls(None, 0.0, 0, 0.0, False, False)
 
     @property
     def imperfection(self) -> Imperfection:
@@ -135,7 +141,8 @@ class AsBuilt:
     def to_dict(self) -> dict:
         return {"segment_length_mm": self.segment_length_mm,
                 "imperfection_mm": self.imperfection_mm, "seed": self.seed,
-                "disk_clearance_mm": self.disk_clearance_mm, "wall_contact": self.wall_contact}
+                "disk_clearance_mm": self.disk_clearance_mm, "wall_contact": self.wall_contact,
+                "hinge_hubs": self.hinge_hubs}
 
     @classmethod
     def from_dict(cls, data: dict) -> AsBuilt:
@@ -176,6 +183,9 @@ class WallStructure:
         (one per cell corner, :attr:`Ring.joints` order), then the bending joints.
     n_hinges : int
         The first ``n_hinges`` joints are hinges.
+    hinge_share : (n_hinges,) array
+        Each hinge's stiffness over one neck's ``k_theta`` (1 per cell corner; ``1/m``
+        per pair of the m walls at a node with hubs).
     """
 
     ring: Ring
@@ -187,13 +197,16 @@ class WallStructure:
     wall_nodes: tuple
     joints: np.ndarray
     n_hinges: int
+    hinge_share: np.ndarray = None
 
     @classmethod
     def build(cls, ring: Ring, segment_length_mm: float | None = None,
-              imperfection: Imperfection | None = None) -> WallStructure:
+              imperfection: Imperfection | None = None, hubs: bool = False) -> WallStructure:
         """Split every wall of ``ring`` into segments of at most ``segment_length_mm``.
 
         ``None`` keeps every wall one segment (no bending: the axial-bond ring).
+        ``hubs``: the hinges as printed, one neck per wall end around a hub that turns
+        freely (:func:`_hub_hinges`); else one angle spring per cell corner.
         """
         imperfection = Imperfection() if imperfection is None else imperfection
         if segment_length_mm is None:
@@ -223,17 +236,21 @@ class WallStructure:
             segment_wall.append(np.full(n, w, dtype=np.int64))
         rest = np.vstack(nodes)
         bonds = np.vstack(bonds).astype(np.int64)
-        # hinges: each cell corner (node, previous, next) -> the wall's first interior node
-        hinges = []
-        for _cell, node, prev, nxt in np.asarray(ring.joints):
-            hinges.append((node, _neighbour(ring, wall_nodes, node, prev),
-                           _neighbour(ring, wall_nodes, node, nxt)))
+        if hubs:
+            hinges, share = _hub_hinges(ring, wall_nodes)
+        else:
+            # one angle spring per cell corner (node, previous, next)
+            hinges = [(node, _neighbour(ring, wall_nodes, node, prev),
+                       _neighbour(ring, wall_nodes, node, nxt))
+                      for _cell, node, prev, nxt in np.asarray(ring.joints)]
+            share = np.ones(len(hinges))
         bending = [(chain[i], chain[i - 1], chain[i + 1])
                    for chain in wall_nodes for i in range(1, len(chain) - 1)]
         joints = np.array(hinges + bending, dtype=np.int64).reshape(-1, 3)
         structure = cls(ring, float(segment_length_mm), imperfection, _readonly(rest),
                         _readonly(bonds), _readonly(np.concatenate(segment_wall)),
-                        tuple(wall_nodes), _readonly(joints), len(hinges))
+                        tuple(wall_nodes), _readonly(joints), len(hinges),
+                        _readonly(np.asarray(share, dtype=float)))
         structure._check_rest_state()
         return structure
 
@@ -275,7 +292,8 @@ class WallStructure:
                         ) -> np.ndarray:
         """Rotational stiffness of every joint, N mm/rad: k_theta, then E I / mean length."""
         k = np.empty(len(self.joints))
-        k[: self.n_hinges] = k_theta_nmm_per_rad
+        share = np.ones(self.n_hinges) if self.hinge_share is None else self.hinge_share
+        k[: self.n_hinges] = k_theta_nmm_per_rad * share
         k[self.n_hinges:] = bending_rigidity_nmm2 / self.bending_lengths_mm
         return k
 
@@ -349,6 +367,30 @@ class WallStructure:
                 f"walls touch in the stress-free ring: node {i} is {d:.3g} mm from segment {s} "
                 f"(walls {t:g} mm thick); use a smaller imperfection amplitude "
                 f"(now {self.imperfection.amplitude_mm:g} mm) or thinner walls")
+
+
+def _hub_hinges(ring: Ring, wall_nodes) -> tuple[list, np.ndarray]:
+    r"""The printed hinges: at a node where m walls meet, each wall ends in a neck of
+    rotational stiffness :math:`k_\theta` (the FEM's printed neck) on a hub that turns
+    freely, so the energy is :math:`\tfrac12 k_\theta \sum_i (\psi_i - \bar\psi)^2`
+    over the walls' turns :math:`\psi_i` with the hub at their mean. That is exactly
+    :math:`\sum_{i<j} \tfrac12 (k_\theta/m) (\psi_i - \psi_j)^2`: one angle spring of
+    :math:`k_\theta/m` between every pair of walls at the node (m = 2: a corner turns
+    through two necks in series, :math:`k_\theta/2`; m = 3: three springs of
+    :math:`k_\theta/3`). Returns the joint rows and their shares ``1/m``."""
+    neighbours: dict[int, list[int]] = {}
+    for w, (a, b) in enumerate(np.asarray(ring.bonds)):
+        neighbours.setdefault(int(a), []).append(int(wall_nodes[w][1]))
+        neighbours.setdefault(int(b), []).append(int(wall_nodes[w][-2]))
+    rows, share = [], []
+    for node in sorted(neighbours):
+        ends = neighbours[node]
+        m = len(ends)
+        for i in range(m):
+            for j in range(i + 1, m):
+                rows.append((node, ends[i], ends[j]))
+                share.append(1.0 / m)
+    return rows, np.array(share)
 
 
 def _neighbour(ring: Ring, wall_nodes, node: int, other: int) -> int:

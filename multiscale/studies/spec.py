@@ -13,6 +13,7 @@ place they are written)::
     segment_length_mm = 10.0          # beam segments of the walls ("none": hinged bars)
     disk_clearance_mm = 0.3           # disks printed smaller by this
     wall_contact = true               # walls touch instead of passing through
+    hinge_hubs = true                 # printed necks on free hubs (false: corner springs)
     force_tolerance_n = 1e-6
     [ring]                            # Ring parameters (multiscale.geometry.Ring)
     [stiffness]                       # calibration = "fem" (default) | "default" | "cal.json",
@@ -304,6 +305,8 @@ class StudySpec:
         Disks printed smaller in diameter by this, mm.
     wall_contact : bool
         Walls touch each other.
+    hinge_hubs : bool
+        The hinges as printed (:attr:`multiscale.ring.structure.AsBuilt.hinge_hubs`).
     force_tolerance_n : float
         Convergence of every relaxation: largest force below this, N.
     ring : Ring
@@ -324,6 +327,7 @@ class StudySpec:
     segment_length_mm: float | None = DEFAULT_SEGMENT_MM
     disk_clearance_mm: float = DISK_CLEARANCE_MM
     wall_contact: bool = True
+    hinge_hubs: bool = True
     force_tolerance_n: float = 1e-6
     ring: Ring = field(default_factory=Ring)
     stiffness: StiffnessChoice = StiffnessChoice()
@@ -346,8 +350,9 @@ class StudySpec:
                  number("segment_length_mm", self.segment_length_mm, 10.0, "mm"))
         _set(self, "disk_clearance_mm",
              number("disk_clearance_mm", self.disk_clearance_mm, 0.3, "mm", strict=False))
-        if not isinstance(self.wall_contact, bool):
-            raise ParameterError(f"wall_contact = {self.wall_contact!r}: give true or false")
+        for name in ("wall_contact", "hinge_hubs"):
+            if not isinstance(getattr(self, name), bool):
+                raise ParameterError(f"{name} = {getattr(self, name)!r}: give true or false")
         _set(self, "force_tolerance_n",
              number("force_tolerance_n", self.force_tolerance_n, 1e-6, "N"))
         confs = tuple(self.configurations)
@@ -407,7 +412,7 @@ class StudySpec:
     def as_built(self, conf: ConfigurationSpec) -> AsBuilt:
         """How ``conf``'s ring is built: the study's beams and clearance, its own seed."""
         return AsBuilt(self.segment_length_mm, self.imperfection_mm, self.seed_of(conf),
-                       self.disk_clearance_mm, self.wall_contact)
+                       self.disk_clearance_mm, self.wall_contact, self.hinge_hubs)
 
     def n_ramps(self) -> int:
         """Ramps of the study: one bulk ramp and one per shear pressure, per configuration."""

@@ -180,8 +180,8 @@ RTOL = 1e-9
 #: 1"): one bond per wall, perfect, disks as enumerated, walls that do not touch, the
 #: closed-form linear springs, no stability check (the bulk command had none).
 IDEAL_RING = ("--segment-length", 0, "--imperfection", 0, "--clearance", 0,
-              "--no-wall-contact", "--calibration", "default", "--contact-law", "linear",
-              "--no-stability")
+              "--no-wall-contact", "--corner-hinges", "--calibration", "default",
+              "--contact-law", "linear", "--no-stability")
 
 CASES = (
     Case("enumerate_N7_400", ("enumerate", "--particles", 7, "--trials", 400, "--seed", 0,

@@ -75,3 +75,33 @@ def test_walls_that_touch_at_rest_and_bad_values_are_refused(ring):
         WallStructure.build(ring, -1.0)
     with pytest.raises(ParameterError, match="amplitude_mm"):
         Imperfection(-0.1)
+
+
+def test_the_printed_hinges_are_necks_on_a_free_hub():
+    """At a node of m walls each wall ends in a neck k_theta on a hub that turns freely:
+    turning the walls by psi_i stores 1/2 k_theta sum (psi_i - mean psi)^2 (the hub at
+    the mean); a corner of two walls is two necks in series, k_theta / 2."""
+    from multiscale.ring import RingModel, Stiffness
+    from multiscale.ring import _kernels as kern
+    from multiscale.ring.structure import AsBuilt
+
+    k = 173.5
+    # 5 mm segments: every wall has its own first interior node at each end
+    model = RingModel.build(Ring(), "empty", Stiffness.default(k_theta_nmm_per_rad=k),
+                            as_built=AsBuilt(segment_length_mm=5.0, imperfection_mm=0.0))
+    walls = model.structure
+    x0 = model.initial_state()
+    rng = np.random.default_rng(3)
+    for node in (0, 16, 17):  # inner (3 walls), outer corner (3 walls), outer joint (2)
+        ends = sorted({int(j) for row in walls.joints[: walls.n_hinges] if row[0] == node
+                       for j in row[1:]})
+        assert len(ends) == (2 if node == 17 else 3)
+        psi = rng.normal(scale=1e-3, size=len(ends))
+        x = x0.copy()
+        for e, turn in zip(ends, psi, strict=True):
+            c, s = np.cos(turn), np.sin(turn)
+            d = x0[e] - x0[node]
+            x[e] = x0[node] + [c * d[0] - s * d[1], s * d[0] + c * d[1]]
+        hinge = model.energy_and_forces(x)[1][kern.HINGE]
+        expected = 0.5 * k * np.sum((psi - psi.mean()) ** 2)
+        assert hinge == pytest.approx(expected, rel=1e-5)
