@@ -510,13 +510,14 @@ def read_study(path: str | Path) -> StudySpec:
 
 def default_study(fill: str = "studies/packings/N7/packings.json:0",
                   quick: bool = False) -> StudySpec:
-    """The main job: the 7-particle ring, a 50-step cord ramp (up and down) and shear at 5
-    pressures (loading only: the G fit reads the loading branch; the studies unload).
+    """The main job: the 7-particle ring, a 30-step cord ramp (up and down, through the
+    shear pressures) and shear at 5 pressures (loading only: the G fit reads the loading
+    branch).
 
     ``quick``: 10 bulk steps and shear at 2 pressures with 6 steps (for tests).
     """
     shear = ShearSpec(pressures_mpa=(0.01, 0.02, 0.03, 0.045, 0.06), unload=False)
-    bulk = BulkSpec()
+    bulk = BulkSpec(steps=30)
     if quick:
         bulk = dataclasses.replace(bulk, steps=10)
         shear = dataclasses.replace(shear, pressures_mpa=(0.03, 0.06), steps=6)
