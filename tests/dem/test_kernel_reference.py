@@ -85,5 +85,11 @@ def test_ring_relaxations_are_bitwise_the_stored_ones(index):
     r = model.relax(model.initial_state(), make.ring_load(model, kind, value), chunk=chunk)
     assert (r.n_steps, r.energy_nmm, r.max_force_n) == (ref["n_steps"], ref["energy_nmm"],
                                                         ref["max_force_n"])
-    _same(r.parts, ref["parts"])
+    # the parts of 8ccc04c: bond, hinge, contact, pressure, cord, shear; the beams added
+    # bending and wall contact, zero in the hinged-bar ring
+    from multiscale.ring import _kernels as kern
+
+    old = [kern.BOND, kern.HINGE, kern.CONTACT, kern.PRESSURE, kern.CORD, kern.SHEAR]
+    _same(r.parts[old], ref["parts"])
+    assert r.parts[kern.BENDING] == 0.0 and r.parts[kern.WALL] == 0.0
     _same(r.x, ref["x"])

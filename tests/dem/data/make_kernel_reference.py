@@ -112,7 +112,12 @@ def ring_model(fill: str):
 
     if fill == "n7":
         fill = f"{HERE / 'n7_packing.json'}:0"
-    return RingModel.build(Ring(), fill)
+    try:  # since the ring as built: the reference is the idealised ring of hinged bars
+        from multiscale.ring.model import Stiffness
+        from multiscale.ring.structure import AsBuilt
+    except ImportError:  # the commit that wrote the reference (8ccc04c)
+        return RingModel.build(Ring(), fill)
+    return RingModel.build(Ring(), fill, Stiffness.default(), as_built=AsBuilt.ideal())
 
 
 def ring_load(model, kind: str, value: float):
@@ -122,7 +127,10 @@ def ring_load(model, kind: str, value: float):
         return kernel_load(model, Load(pressure_mpa=value))
     if kind == "cord":
         return kernel_load(model, Load(cord_tension_n=value))
-    setup = ShearSetup.at(model, model.initial_state())
+    try:  # the dead force of 8ccc04c (since the ring as built, an option)
+        setup = ShearSetup.at(model, model.initial_state(), control="force")
+    except TypeError:
+        setup = ShearSetup.at(model, model.initial_state())
     return kernel_load(model, Load(pressure_mpa=0.005, shear_force_n=value), setup)
 
 
