@@ -268,6 +268,7 @@ class TableRow:
     G_fit_points: int
     G_f_min_n: float
     G_f_max_n: float
+    disk_wall_contacts: int
     ring_rotation_deg: float
     shear_rearrangements: int
 
@@ -306,7 +307,7 @@ class ConfigurationAnalysis:
     estimates: HandEstimates | None = None
 
 
-def _row(bc: BulkCurve, sc: ShearCurve, fitted, ramp: Ramp, e: float) -> TableRow:
+def _row(bc: BulkCurve, sc: ShearCurve, fitted, ramp: Ramp, e: float, bulk: Ramp) -> TableRow:
     up = np.flatnonzero(bc.loading)
     p = sc.start_pressure_mpa
     i = up[int(np.argmin(np.abs(bc.pressure_mpa[up] - p)))]
@@ -319,6 +320,7 @@ def _row(bc: BulkCurve, sc: ShearCurve, fitted, ramp: Ramp, e: float) -> TableRo
     return TableRow(pressure_mpa=p, pressure_over_E=p / e, B_mpa=b, B_over_E=b / e, G_mpa=g,
                     G_over_E=g / e, G_over_B=g / b if b else math.nan, G_fit_r2=r2,
                     G_fit_points=npts, G_f_min_n=window[0], G_f_max_n=window[1],
+                    disk_wall_contacts=int(bulk.steps[i].n_pw),
                     ring_rotation_deg=float(sc.ring_rotation_deg[sc.loading][-1]),
                     shear_rearrangements=int(np.sum(ramp.column("rearranged")[1:])))
 
@@ -333,7 +335,7 @@ def analyse_configuration(run: ConfigurationRun) -> ConfigurationAnalysis:
                    for ramp, p in zip(run.shears, run.spec.shear.pressures_mpa, strict=True))
     fitted = tuple(fit_shear(sc, window) for sc in curves)
     fits = tuple(f for f, _ in fitted)
-    rows = tuple(_row(bc, sc, fit, ramp, e)
+    rows = tuple(_row(bc, sc, fit, ramp, e, run.bulk)
                  for sc, fit, ramp in zip(curves, fitted, run.shears, strict=True))
     fill = model.fill
     trends = configuration_trends(

@@ -169,6 +169,28 @@ def _estimate_lines(confs) -> list[str]:
             lines.append(f"| {c.name} | {e['name']} | {e['modulus']} | "
                          f"{_g(e['estimate_over_e'])} | {_g(e['measured_over_e'])} | "
                          f"{_g(e['ratio'])} | {'flagged' if e['flag'] else ''} |")
+    lines += ["", "Why the flagged ones differ:", ""]
+    for c in confs:
+        if c.estimates is None or not c.rows:
+            continue
+        row = c.rows[0]
+        if row.disk_wall_contacts == 0:
+            lines.append(f"- {c.name}: at {row.pressure_mpa:g} MPa no disk touches a wall on "
+                         "the bulk ramp, so B is the empty ring's: its estimate is "
+                         "hinge_empty (the hinged outer wall flattening between its radial "
+                         "walls, with the hoops); the hoops alone miss that the outer "
+                         "wall's shortening reaches the cavity only through the hinges, and "
+                         "the disk-path estimates (beam_outer, contacts_series, "
+                         "ring_estimate) assume disks that carry the load.")
+        else:
+            lines.append(f"- {c.name}: {row.disk_wall_contacts} disk-wall contacts carry "
+                         "the load at the lowest pressure: ring_estimate (the disk path in "
+                         "parallel with the empty ring) is the estimate; a single path "
+                         "(hoops, one beam, the contact chain) bounds it.")
+        lines.append(f"- {c.name}: G is set by the hinges of a ring that is not jammed "
+                     "(shear_estimate, a homogeneous-shear estimate, to a factor of about "
+                     "2); the frictionless ring turns on its hinges rather than shearing "
+                     "its cells, which the estimate does not follow.")
     return lines
 
 
