@@ -324,7 +324,6 @@ class StiffnessChoice:
             if law == "power":
                 log.info("stiffness: the closed forms (calibration 'default') have no power "
                          "law; the contacts are linear springs")
-                law = "linear"
             return Stiffness.default(**overrides)  # as before: source "default"
         if self.calibration == "fem":
             config = _config(ring, mean, self.particle_youngs_modulus_mpa,

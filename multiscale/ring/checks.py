@@ -62,17 +62,17 @@ def check_state(model: RingModel, x, where: str = "", max_overlap: float = 0.5) 
 
 
 def stiffness_matrix(model: RingModel, x, load: KernelLoad = NO_LOAD, step_mm: float = 1e-6,
-                     dofs=None) -> np.ndarray:
+                     dofs=None, contacts=None) -> np.ndarray:
     """The Hessian of the total potential by central differences of the compiled forces.
 
     Exact up to O(step^2) where the energy is smooth; symmetrised. ``dofs``: the
     flat coordinates (``2 * point + axis``) to keep, e.g. the free ones of a shear
     ramp (the rows of fixed nodes carry no force, so their columns are meaningless);
     default all. Returns ``(len(dofs), len(dofs))``, N/mm. The wall-contact list is
-    made once, at ``x``.
+    ``contacts`` or made once, at ``x``.
     """
     x = np.ascontiguousarray(x, dtype=float).reshape(-1, 2)
-    contacts = model.wall_contacts(x)
+    contacts = model.wall_contacts(x) if contacts is None else contacts
     flat = x.reshape(-1)
     keep = np.arange(flat.size) if dofs is None else np.asarray(dofs, dtype=np.int64)
     h = np.zeros((len(keep), len(keep)))
@@ -116,14 +116,14 @@ def unstable_mode(model: RingModel, x, kl: KernelLoad,
     # grip): a conservative test, the constrained ring is at least as stable
     free[np.asarray(kl.slide_nodes, dtype=np.int64)] = False
     dofs = np.flatnonzero(np.repeat(free, 2))
-    h = stiffness_matrix(model, x, kl, step_mm=STABILITY_STEP_MM, dofs=dofs)
+    contacts = model.wall_contacts(x)
+    h = stiffness_matrix(model, x, kl, step_mm=STABILITY_STEP_MM, dofs=dofs, contacts=contacts)
     w, v = eigh(h, subset_by_index=[0, 0])
     if w[0] >= -threshold:
         return None
     mode = np.zeros(x.size)
     mode[dofs] = v[:, 0]
     mode = mode.reshape(-1, 2) / np.abs(v[:, 0]).max()
-    contacts = model.wall_contacts(x)
     e0 = model.energy_and_forces(x, kl, contacts)[0]
     ep = model.energy_and_forces(x + PROBE_MM * mode, kl, contacts)[0]
     em = model.energy_and_forces(x - PROBE_MM * mode, kl, contacts)[0]

@@ -244,13 +244,19 @@ def grip_forces(model: RingModel, x, load: Load, shear: ShearSetup, contacts=Non
 
 
 def bulk_loads(maximum: float, n_steps: int, unload: bool = True, kind: str = "pressure",
-               start: float = 0.0) -> list[Load]:
+               start: float = 0.0, through=()) -> list[Load]:
     """A ramp ``start -> maximum`` in ``n_steps`` equal steps, and back if ``unload``.
 
-    ``kind``: ``"pressure"`` (MPa) or ``"cord"`` (tension, N).
+    ``kind``: ``"pressure"`` (MPa) or ``"cord"`` (tension, N). ``through``: values (same
+    unit) the loading branch must pass through exactly, added to the equal steps (and to
+    the unloading branch, mirrored).
     """
     n_steps = integer_at_least("n_steps", n_steps, 1)
     values = np.linspace(start, maximum, n_steps + 1)
+    extra = [v for v in through if start < v < maximum
+             and np.min(np.abs(values - v)) > 1e-12 * abs(maximum)]
+    if extra:
+        values = np.unique(np.concatenate([values, extra]))
     if unload:
         values = np.concatenate([values, values[-2::-1]])
     if kind == "pressure":

@@ -405,16 +405,13 @@ class RingModel:
 
     def touching_walls(self, x) -> int:
         """Number of (node, segment) pairs of walls in contact at ``x``."""
-        x = np.asarray(x, dtype=float).reshape(-1, 2)
-        pairs = self.wall_contacts(x).pairs
-        if not len(pairs):
+        if not self.as_built.wall_contact:
             return 0
-        bonds = self._arrays["bonds"][pairs[:, 1]]
-        p, a, b = x[pairs[:, 0]], x[bonds[:, 0]], x[bonds[:, 1]]
-        e = b - a
-        s = np.clip(np.sum((p - a) * e, axis=1) / np.sum(e * e, axis=1), 0.0, 1.0)
-        dist = np.hypot(*(p - a - s[:, None] * e).T)
-        return int(np.sum(dist < self.ring.wall_thickness))
+        x = np.ascontiguousarray(np.asarray(x, dtype=float).reshape(-1, 2)[: self.n_nodes])
+        offsets, neighbours = self.structure.node_neighbours
+        # the candidates closer than the wall thickness are the pairs in contact
+        return len(wall_pairs(x, self._arrays["bonds"], offsets, neighbours,
+                              self.ring.wall_thickness))
 
     def describe(self) -> dict:
         """Plain data describing the model (for records)."""

@@ -197,7 +197,7 @@ class WallStructure:
     wall_nodes: tuple
     joints: np.ndarray
     n_hinges: int
-    hinge_share: np.ndarray = None
+    hinge_share: np.ndarray
 
     @classmethod
     def build(cls, ring: Ring, segment_length_mm: float | None = None,
@@ -292,8 +292,7 @@ class WallStructure:
                         ) -> np.ndarray:
         """Rotational stiffness of every joint, N mm/rad: k_theta, then E I / mean length."""
         k = np.empty(len(self.joints))
-        share = np.ones(self.n_hinges) if self.hinge_share is None else self.hinge_share
-        k[: self.n_hinges] = k_theta_nmm_per_rad * share
+        k[: self.n_hinges] = k_theta_nmm_per_rad * self.hinge_share
         k[self.n_hinges:] = bending_rigidity_nmm2 / self.bending_lengths_mm
         return k
 

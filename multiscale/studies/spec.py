@@ -47,13 +47,11 @@ import dataclasses
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
-import numpy as np
-
 from multiscale._validate import dataclass_from_mapping
 from multiscale.errors import ConfigError, MultiscaleError, ParameterError
 from multiscale.geometry import DISK_CLEARANCE_MM, Ring
 from multiscale.io.toml import read_toml
-from multiscale.ring import Fill, Load, Stiffness, shear_loads
+from multiscale.ring import Fill, Load, Stiffness, bulk_loads, shear_loads
 from multiscale.ring.calibrated import StiffnessChoice
 from multiscale.ring.structure import DEFAULT_IMPERFECTION_MM, DEFAULT_SEGMENT_MM, AsBuilt
 from multiscale.studies._checks import flag, integer, number, number_list, slug, text
@@ -119,15 +117,8 @@ class BulkSpec:
         they are added to the equal steps (and to the unloading branch, mirrored).
         """
         scale = ring.outer_radius * ring.height if self.load == "cord" else 1.0
-        values = np.linspace(0.0, self.max_pressure_mpa, self.steps + 1)
-        extra = [p for p in through_mpa if 0.0 < p < self.max_pressure_mpa
-                 and np.min(np.abs(values - p)) > 1e-12 * self.max_pressure_mpa]
-        values = np.unique(np.concatenate([values, extra]))
-        if self.unload:
-            values = np.concatenate([values, values[-2::-1]])
-        if self.load == "cord":
-            return [Load(cord_tension_n=float(v * scale)) for v in values]
-        return [Load(pressure_mpa=float(v)) for v in values]
+        return bulk_loads(self.max_pressure_mpa * scale, self.steps, self.unload,
+                          kind=self.load, through=[p * scale for p in through_mpa])
 
     @property
     def n_states(self) -> int:
