@@ -7,6 +7,8 @@ Modules, one concept each:
   ``random:25``, ``disk:44.5``, ``empty``), and the shipped packings;
 - :mod:`~multiscale.ring.model`: :class:`RingModel`, the state layout, energy and forces,
   measures of a state (cavity, cord, contacts, bond forces);
+- :mod:`~multiscale.ring.friction`: :class:`Friction`, Coulomb contacts with history,
+  turning disks, the substrate's drag; :class:`FrictionState`, the history a ramp carries;
 - :mod:`~multiscale.ring.relax`: the FIRE relaxation under one load (:class:`Relaxation`);
 - :mod:`~multiscale.ring.checks`: collapse checks, the Hessian and unstable modes;
 - :mod:`~multiscale.ring.loads`: :class:`Load`, the shear set-up, bulk and shear load paths;
@@ -17,6 +19,7 @@ Modules, one concept each:
 """
 
 from multiscale.ring.fill import Fill
+from multiscale.ring.friction import Friction, FrictionState
 from multiscale.ring.loads import Load, ShearSetup, bulk_loads, kernel_load, shear_loads
 from multiscale.ring.model import PART_NAMES, RingModel
 from multiscale.ring.ramp import CONTACT_THRESHOLD_N, Ramp, StepRecord, quasi_static
@@ -28,6 +31,8 @@ __all__ = [
     "FORCE_TOLERANCE_N",
     "PART_NAMES",
     "Fill",
+    "Friction",
+    "FrictionState",
     "Load",
     "Ramp",
     "Relaxation",

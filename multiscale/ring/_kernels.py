@@ -39,15 +39,19 @@ from multiscale.dem.potentials import (
     point_wall,
     repulsive_contact,
 )
+from multiscale.ring._friction import friction_forces
 from multiscale.ring._wall_contact import wall_contact_energy
 
-# indices of the energy parts; the buffer has one more entry, the Verlet flag
-BOND, HINGE, BENDING, CONTACT, WALL, PRESSURE, CORD, SHEAR = range(8)
-N_PARTS = 8
+# indices of the energy parts (the stored ones first, then the loads' potentials); the
+# buffer has two more entries: the Verlet flag and the friction's dissipation
+BOND, HINGE, BENDING, CONTACT, WALL, FRICTION, PRESSURE, CORD, SHEAR = range(9)
+N_PARTS = 9
 #: ``parts[REBUILD] == 1``: a wall node moved more than half the skin since the wall
 #: contact list was built (the forces were zeroed, see :func:`ring_energy_forces`).
-REBUILD = 8
-PARTS_BUFFER = 9
+REBUILD = 9
+#: ``parts[DISSIPATED]``: the work friction would dissipate if the step ended here.
+DISSIPATED = 10
+PARTS_BUFFER = 11
 
 
 @njit(cache=True)
@@ -86,7 +90,8 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
                        radii, half_t, pp, eps_pp, alpha_pp, pw, eps_pw, alpha_pw,
                        ww, k_ww, wall_t, x_ref, max_move2,
                        outer, p_h, tension, load_nodes, load_forces, load_ref,
-                       slide_nodes, slide_dirs, free, parts):
+                       slide_nodes, slide_dirs, free, parts, rot0, mu_pp, mu_pw, kappa, x0,
+                       ut_pp, ut_pw, sub_cap, sub_k, anchor):
     """Energy of the ring at ``x``; forces added to ``f`` (give zeros), parts into ``parts``.
 
     After ``x, f`` come the fields of a :class:`RingSystem`, in order: this is the
@@ -108,8 +113,12 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
     load_nodes : (K,) int, load_forces : (K, 2), load_ref : (K, 2) dead forces
     slide_nodes : (L,) int, slide_dirs : (L, 2) unit vectors along which those nodes
         cannot move (their force along it is removed: a displacement-driven grip)
-    free : (n_nodes + n_disks,) float, 1 for a free row, 0 for a fixed one
+    free : (rows,) float, 1 for a free row, 0 for a fixed one
     parts : (PARTS_BUFFER,)
+    rot0, mu_pp, mu_pw, kappa, x0, ut_pp, ut_pw, sub_cap, sub_k, anchor
+        Friction (:func:`multiscale.ring._friction.friction_forces`): the first row of
+        the disks' arc coordinates (-1: none), the history at the step's start ``x0``,
+        the substrate's drag; off when both mu are 0 and ``sub_cap`` is empty.
 
     If a wall node is farther than ``sqrt(max_move2)`` from ``x_ref`` the wall-contact
     list may miss a contact: the forces are left at zero, ``parts[REBUILD]`` is set and
@@ -207,6 +216,12 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
     # wall-wall contacts
     if ww.shape[0] > 0:
         parts[WALL] = wall_contact_energy(x, ww, bonds, wall_t, k_ww, f)
+    # friction: tangential springs of the contacts, the substrate's drag
+    if mu_pp > 0.0 or mu_pw > 0.0 or sub_cap.shape[0] > 0:
+        parts[FRICTION], parts[DISSIPATED] = friction_forces(
+            x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha_pp, pw, eps_pw,
+            alpha_pw, mu_pp, mu_pw, kappa, x0, ut_pp, ut_pw, sub_cap, sub_k, anchor, False,
+            ut_pp, ut_pw, anchor)
     # hydrostatic pressure: P h A_out
     m_out = outer.shape[0]
     if p_h != 0.0:
@@ -261,10 +276,15 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
     return total
 
 
+# empty friction arrays (never written: the friction kernel only writes in its update)
+_NONE = np.zeros(0)
+_NONE2 = np.zeros((0, 2))
+
+
 class RingSystem(NamedTuple):
     """The arguments of :func:`ring_energy_forces` after ``x, f``, in its order: the
-    fixed arrays and the buffer ``parts`` (PARTS_BUFFER,) that receives the energy's
-    parts (and the Verlet flag)."""
+    fixed arrays, the buffer ``parts`` (PARTS_BUFFER,) that receives the energy's
+    parts (and the Verlet flag), then the friction's arrays (default: none)."""
 
     n_nodes: int
     bonds: np.ndarray
@@ -297,6 +317,17 @@ class RingSystem(NamedTuple):
     slide_dirs: np.ndarray
     free: np.ndarray
     parts: np.ndarray
+    # friction (defaults: none)
+    rot0: int = -1
+    mu_pp: float = 0.0
+    mu_pw: float = 0.0
+    kappa: float = 0.0
+    x0: np.ndarray = _NONE2
+    ut_pp: np.ndarray = _NONE
+    ut_pw: np.ndarray = _NONE
+    sub_cap: np.ndarray = _NONE2
+    sub_k: np.ndarray = _NONE2
+    anchor: np.ndarray = _NONE2
 
 
 @njit(cache=True)

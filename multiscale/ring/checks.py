@@ -62,17 +62,23 @@ def check_state(model: RingModel, x, where: str = "", max_overlap: float = 0.5) 
 
 
 def stiffness_matrix(model: RingModel, x, load: KernelLoad = NO_LOAD, step_mm: float = 1e-6,
-                     dofs=None, contacts=None) -> np.ndarray:
+                     dofs=None, contacts=None, history=None) -> np.ndarray:
     """The Hessian of the total potential by central differences of the compiled forces.
 
     Exact up to O(step^2) where the energy is smooth; symmetrised. ``dofs``: the
     flat coordinates (``2 * point + axis``) to keep, e.g. the free ones of a shear
     ramp (the rows of fixed nodes carry no force, so their columns are meaningless);
     default all. Returns ``(len(dofs), len(dofs))``, N/mm. The wall-contact list is
-    ``contacts`` or made once, at ``x``.
+    ``contacts`` or made once, at ``x``; with friction, the tangential springs count from
+    ``history`` (default: unstretched at ``x``): the tangent stiffness of the sticking
+    contacts.
     """
     x = np.ascontiguousarray(x, dtype=float).reshape(-1, 2)
     contacts = model.wall_contacts(x) if contacts is None else contacts
+    if history is None and model.friction.active:
+        from multiscale.ring.friction import FrictionState
+
+        history = FrictionState.fresh(model, x)
     flat = x.reshape(-1)
     keep = np.arange(flat.size) if dofs is None else np.asarray(dofs, dtype=np.int64)
     h = np.zeros((len(keep), len(keep)))
@@ -81,8 +87,8 @@ def stiffness_matrix(model: RingModel, x, load: KernelLoad = NO_LOAD, step_mm: f
         xm = flat.copy()
         xp[i] += step_mm
         xm[i] -= step_mm
-        fp = model.energy_and_forces(xp, load, contacts)[2].reshape(-1)[keep]
-        fm = model.energy_and_forces(xm, load, contacts)[2].reshape(-1)[keep]
+        fp = model.energy_and_forces(xp, load, contacts, history)[2].reshape(-1)[keep]
+        fm = model.energy_and_forces(xm, load, contacts, history)[2].reshape(-1)[keep]
         h[:, col] = -(fp - fm) / (2.0 * step_mm)
     return 0.5 * (h + h.T)
 
@@ -99,7 +105,7 @@ PROBE_MM = 1e-3
 
 
 def unstable_mode(model: RingModel, x, kl: KernelLoad,
-                  threshold: float = 1e-2) -> np.ndarray | None:
+                  threshold: float = 1e-2, history=None) -> np.ndarray | None:
     """A displacement along a negative curvature of the potential at ``x``, or None.
 
     The lowest eigenpair of the Hessian over the free coordinates (fixed nodes
@@ -107,6 +113,8 @@ def unstable_mode(model: RingModel, x, kl: KernelLoad,
     eigenvalue below ``-threshold`` (N/mm) is confirmed by the energy itself, the
     second difference along the mode over ``PROBE_MM``, so that finite-difference
     noise at contacts cannot push a stable state. The push goes to the lower side.
+    With friction, ``history`` is the step's (the springs' energy is then their stored
+    elastic energy, a potential only while the contacts stick).
     """
     from scipy.linalg import eigh
 
@@ -117,16 +125,17 @@ def unstable_mode(model: RingModel, x, kl: KernelLoad,
     free[np.asarray(kl.slide_nodes, dtype=np.int64)] = False
     dofs = np.flatnonzero(np.repeat(free, 2))
     contacts = model.wall_contacts(x)
-    h = stiffness_matrix(model, x, kl, step_mm=STABILITY_STEP_MM, dofs=dofs, contacts=contacts)
+    h = stiffness_matrix(model, x, kl, step_mm=STABILITY_STEP_MM, dofs=dofs, contacts=contacts,
+                         history=history)
     w, v = eigh(h, subset_by_index=[0, 0])
     if w[0] >= -threshold:
         return None
     mode = np.zeros(x.size)
     mode[dofs] = v[:, 0]
     mode = mode.reshape(-1, 2) / np.abs(v[:, 0]).max()
-    e0 = model.energy_and_forces(x, kl, contacts)[0]
-    ep = model.energy_and_forces(x + PROBE_MM * mode, kl, contacts)[0]
-    em = model.energy_and_forces(x - PROBE_MM * mode, kl, contacts)[0]
+    e0 = model.energy_and_forces(x, kl, contacts, history)[0]
+    ep = model.energy_and_forces(x + PROBE_MM * mode, kl, contacts, history)[0]
+    em = model.energy_and_forces(x - PROBE_MM * mode, kl, contacts, history)[0]
     if (ep + em - 2.0 * e0) / PROBE_MM**2 >= -threshold:
         return None
     return ESCAPE_AMPLITUDE_MM * (mode if ep < em else -mode)

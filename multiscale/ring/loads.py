@@ -225,18 +225,19 @@ def kernel_load(model: RingModel, load: Load, shear: ShearSetup | None = None) -
                       reference=np.array(shear.reference, dtype=float), fixed=fixed)
 
 
-def grip_forces(model: RingModel, x, load: Load, shear: ShearSetup, contacts=None
-                ) -> tuple[float, np.ndarray]:
+def grip_forces(model: RingModel, x, load: Load, shear: ShearSetup, contacts=None,
+                history=None) -> tuple[float, np.ndarray]:
     """``(reaction, clamp)``: the force the driven grip applies along the direction (N) and
     the force vector the clamp applies (N), at ``x`` under ``load``.
 
     Both are minus the ring's internal forces and the cord's or pressure's on those
     nodes (equilibrium of each node, the grip's own dead force left out). The cord and
     a pressure are self-balanced, so with no other support
-    ``reaction + clamp . direction = 0`` (the test of the set-up).
+    ``reaction + clamp . direction = 0`` (the test of the set-up; with the substrate's
+    drag, minus the drag). With friction, ``history`` is the step's start.
     """
     kl = KernelLoad(p_h=load.pressure_mpa * model.height_mm, tension=load.cord_tension_n)
-    f = model.energy_and_forces(x, kl, contacts)[2]
+    f = model.energy_and_forces(x, kl, contacts, history)[2]
     d = np.array(shear.direction)
     reaction = -float(np.sum(f[list(shear.loaded_nodes)] @ d))
     clamp = -np.sum(f[list(shear.fixed_nodes)], axis=0)

@@ -45,6 +45,7 @@ from multiscale.ring import _kernels as kern
 from multiscale.ring._wall_contact import wall_pairs
 from multiscale.ring.checks import check_state, stiffness_matrix
 from multiscale.ring.fill import Fill, fill_disks, packing_on_cell
+from multiscale.ring.friction import Friction, FrictionState, weights_n
 from multiscale.ring.loads import NO_LOAD, KernelLoad
 from multiscale.ring.relax import FORCE_TOLERANCE_N, Relaxation, relax
 from multiscale.ring.stiffness import Stiffness
@@ -57,8 +58,8 @@ __all__ += ["AsBuilt", "FORCE_TOLERANCE_N", "Fill", "KernelLoad", "Relaxation", 
             "packing_on_cell"]
 
 #: Names of the energy parts, in the order of :attr:`Relaxation.parts`.
-PART_NAMES = ("bond", "hinge", "bending", "contact", "wall_contact", "pressure", "cord",
-              "shear")
+PART_NAMES = ("bond", "hinge", "bending", "contact", "wall_contact", "friction", "pressure",
+              "cord", "shear")
 #: Verlet skin of the wall-contact list, mm: candidates within ``t + skin``, listed again
 #: when a wall node has moved by more than half of it.
 WALL_SKIN_MM = 2.0
@@ -94,6 +95,9 @@ class RingModel:
     as_built : AsBuilt
     structure : WallStructure
         The walls as beams in their stress-free (as-built) state.
+    friction : Friction
+        Coulomb friction of the contacts and the substrate (:mod:`multiscale.ring.friction`);
+        with it the state has rows for the disks' arc coordinates after the disk centres.
     """
 
     ring: Ring
@@ -105,17 +109,21 @@ class RingModel:
     cell_seeds: tuple = field(repr=False)
     as_built: AsBuilt
     structure: WallStructure = field(repr=False)
+    friction: Friction = field(default_factory=Friction.none)
 
     @classmethod
     def build(cls, ring: Ring | None = None, fill: Fill | str = "empty",
-              stiffness=None, seed: int = 0, as_built: AsBuilt | None = None) -> RingModel:
+              stiffness=None, seed: int = 0, as_built: AsBuilt | None = None,
+              friction: Friction | None = None) -> RingModel:
         """The model of ``ring`` filled by ``fill`` (a :class:`Fill` or its short form).
 
         ``stiffness``: a :class:`Stiffness`, or a choice with a ``resolve(ring,
         disk_diameters_mm)`` method (:class:`multiscale.ring.calibrated.StiffnessChoice`,
         resolved for the disks as printed); default: the FEM calibration of the ring's
         own parts. ``seed`` seeds random fills; ``as_built`` (default :class:`AsBuilt`)
-        the beams, the imperfection (its own seed) and the clearance.
+        the beams, the imperfection (its own seed) and the clearance; ``friction``
+        (default :meth:`Friction.none`, the frictionless model; the studies and the CLI
+        default to :class:`Friction`, mu = 0.4 and the sheet's drag).
         """
         ring = Ring() if ring is None else ring
         if isinstance(fill, str):
@@ -134,8 +142,9 @@ class RingModel:
                       allow_mismatch=stiffness.allow_mismatch)
         structure = WallStructure.build(ring, as_built.segment_length_mm, as_built.imperfection,
                                         hubs=as_built.hinge_hubs)
+        friction = Friction.none() if friction is None else friction
         return cls(ring, stiffness, radii, disks.cells, disks.positions_mm, fill,
-                   disks.cell_seeds, as_built, structure)
+                   disks.cell_seeds, as_built, structure, friction)
 
     # ------------------------------------------------------------- counts
     @property
@@ -146,6 +155,18 @@ class RingModel:
     @property
     def n_disks(self) -> int:
         return len(self.radii_mm)
+
+    @property
+    def rotation_row(self) -> int:
+        """First row of the disks' arc coordinates ``R phi`` (two disks a row; -1: the
+        disks do not turn, the state has no such rows)."""
+        return self.n_nodes + self.n_disks if self.friction.turning and self.n_disks else -1
+
+    @property
+    def n_rows(self) -> int:
+        """Rows of a state: wall nodes, disk centres, then the arc coordinates (if any)."""
+        turning = self.rotation_row >= 0
+        return self.n_nodes + self.n_disks + (self.n_disks + 1) // 2 * turning
 
     @property
     def height_mm(self) -> float:
@@ -167,8 +188,17 @@ class RingModel:
         return self.structure.outer_loop
 
     def initial_state(self) -> np.ndarray:
-        """The stress-free (as-built) nodes and the disks of the fill, (N + D, 2)."""
-        return np.vstack([self.structure.rest_nodes_mm, self.disk_positions_mm.reshape(-1, 2)])
+        """The stress-free (as-built) nodes and the disks of the fill, unturned, (rows, 2)."""
+        turns = np.zeros((self.n_rows - self.n_nodes - self.n_disks, 2))
+        return np.vstack([self.structure.rest_nodes_mm, self.disk_positions_mm.reshape(-1, 2),
+                          turns])
+
+    def disk_turns(self, x) -> np.ndarray:
+        """The disks' rotations at ``x``, rad (zeros when they do not turn), (D,)."""
+        if self.rotation_row < 0:
+            return np.zeros(self.n_disks)
+        arcs = np.asarray(x, dtype=float).reshape(-1, 2)[self.rotation_row:].reshape(-1)
+        return arcs[: self.n_disks] / self.radii_mm
 
     # --------------------------------------------------------- kernel arrays
     @cached_property
@@ -221,10 +251,48 @@ class RingModel:
                            self.ring.wall_thickness + WALL_SKIN_MM)
         return WallContacts(np.ascontiguousarray(pairs, dtype=np.int64), x.copy())
 
-    def system(self, load: KernelLoad, contacts: WallContacts) -> kern.RingSystem:
-        """The compiled kernels' record of this model under ``load``."""
+    @cached_property
+    def _substrate(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(cap, stiffness)`` (rows, 2) of the substrate's stick springs (N, N/mm)."""
+        fr = self.friction
+        cap = np.zeros((self.n_rows, 2))
+        if fr.substrate_mu > 0.0:
+            nodes, disks = weights_n(self, fr.infill)
+            cap[: self.n_nodes] = fr.substrate_mu * nodes[:, None]
+            cap[self.n_nodes: self.n_nodes + self.n_disks] = fr.substrate_mu * disks[:, None]
+            if self.rotation_row >= 0:
+                # a disk's face dragged round: torque 2/3 mu W R, over R per arc length
+                flat = np.zeros(2 * (self.n_rows - self.rotation_row))
+                flat[: self.n_disks] = 2.0 / 3.0 * fr.substrate_mu * disks
+                cap[self.rotation_row:] = flat.reshape(-1, 2)
+        return cap, cap / fr.stick_mm
+
+    def system_arrays(self, history: FrictionState | None) -> dict:
+        """The friction's fields of :class:`kern.RingSystem` from ``history`` (None:
+        frictionless, or no history yet: every spring unstretched at its start)."""
+        fr = self.friction
+        if not fr.active:
+            empty = np.zeros((0, 2))
+            return dict(rot0=-1, mu_pp=0.0, mu_pw=0.0, kappa=0.0, x0=empty, ut_pp=np.zeros(0),
+                        ut_pw=np.zeros(0), sub_cap=empty, sub_k=empty, anchor=empty)
+        if history is None:
+            raise ParameterError("a model with friction needs the friction's history: "
+                                 "FrictionState.fresh(model, x) for a ring just assembled")
+        if history.x.shape != (self.n_rows, 2):
+            raise ParameterError(f"friction history of a state of {history.x.shape[0]} rows for "
+                                 f"a model of {self.n_rows}; it belongs to another model")
+        cap, k = self._substrate
+        return dict(rot0=self.rotation_row, mu_pp=fr.mu_pp, mu_pw=fr.mu_pw, kappa=fr.kappa,
+                    x0=history.x, ut_pp=history.ut_pp, ut_pw=history.ut_pw,
+                    sub_cap=cap, sub_k=k, anchor=history.anchor)
+
+    def system(self, load: KernelLoad, contacts: WallContacts,
+               history: FrictionState | None = None) -> kern.RingSystem:
+        """The compiled kernels' record of this model under ``load`` (and, with friction,
+        the history of the step's start)."""
         a = self._arrays
-        free = np.ones(self.n_nodes + self.n_disks)
+        fr = self.system_arrays(history)
+        free = np.ones(self.n_rows)
         free[np.asarray(load.fixed, dtype=np.int64)] = 0.0
         st = self.stiffness
         move2 = (0.5 * WALL_SKIN_MM) ** 2 if self.as_built.wall_contact else np.inf
@@ -240,20 +308,27 @@ class RingModel:
             np.ascontiguousarray(load.reference, dtype=float).reshape(-1, 2),
             np.ascontiguousarray(load.slide_nodes, dtype=np.int64),
             np.ascontiguousarray(load.slide_dirs, dtype=float).reshape(-1, 2), free,
-            np.zeros(kern.PARTS_BUFFER))
+            np.zeros(kern.PARTS_BUFFER), int(fr["rot0"]), float(fr["mu_pp"]),
+            float(fr["mu_pw"]), float(fr["kappa"]), fr["x0"], fr["ut_pp"], fr["ut_pw"],
+            fr["sub_cap"], fr["sub_k"], fr["anchor"])
 
     # ------------------------------------------------------------ energies
     def energy_and_forces(self, x, load: KernelLoad = NO_LOAD,
-                          contacts: WallContacts | None = None):
-        """``(energy, parts, forces)`` at ``x``; forces (N + D, 2) are minus the gradient.
+                          contacts: WallContacts | None = None,
+                          history: FrictionState | None = None):
+        """``(energy, parts, forces)`` at ``x``; forces (rows, 2) are minus the gradient
+        (friction's are its law's: see :mod:`multiscale.ring._friction`).
 
         Rows of fixed nodes get zero force, and grips no force along their direction.
-        ``contacts``: the wall-contact list to use (default: listed at ``x``).
+        ``contacts``: the wall-contact list to use (default: listed at ``x``);
+        ``history``: the friction's at the step's start (default: none, at ``x``).
         """
         x = np.ascontiguousarray(x, dtype=float).reshape(-1, 2)
         contacts = self.wall_contacts(x) if contacts is None else contacts
+        if history is None and self.friction.active:
+            history = FrictionState.fresh(self, x)
         f = np.zeros_like(x)
-        system = self.system(load, contacts)
+        system = self.system(load, contacts, history)
         u = kern.ring_energy_forces(x, f, *system)
         if system.parts[kern.REBUILD]:
             raise ParameterError("the wall-contact list is stale for this state (a wall node "
@@ -273,7 +348,7 @@ class RingModel:
     def stiffest_rate(self) -> float:
         """Gershgorin bound on the largest curvature per unit mass, N/mm (FIRE's time scale)."""
         a = self._arrays
-        k = np.zeros(self.n_nodes + self.n_disks)
+        k = np.zeros(self.n_rows)
         np.add.at(k, a["bonds"][:, 0], 2.0 * a["k_bond"])
         np.add.at(k, a["bonds"][:, 1], 2.0 * a["k_bond"])
         if len(a["joints"]) and self.as_built.beams:
@@ -285,9 +360,14 @@ class RingModel:
         if self.as_built.wall_contact:
             k[: self.n_nodes] += 2.0 * 2 * self.stiffness.k_ww_n_per_mm
         if self.n_disks:
+            # a tangential spring k_t couples a disk's centre, its arc and the other body's
+            # centre and arc: at most 1 + 2 kappa times a contact's normal term per row
+            grow = 1.0 + 2.0 * self.friction.kappa if self.friction.contacts else 1.0
             per_disk = 2.0 * (6 * self.stiffness.k_pp_n_per_mm + 3 * self.stiffness.k_pb_n_per_mm)
-            k[self.n_nodes:] += per_disk
-            k[: self.n_nodes] += 2.0 * 3 * self.stiffness.k_pb_n_per_mm
+            k[self.n_nodes:] += grow * per_disk
+            k[: self.n_nodes] += grow * 2.0 * 3 * self.stiffness.k_pb_n_per_mm
+        if self.friction.substrate_mu > 0.0:
+            k += self._substrate[1].max(axis=1)
         return float(k.max())
 
     # ------------------------------------------------------------- measures
@@ -307,7 +387,7 @@ class RingModel:
         return np.asarray(x)[: self.n_nodes]
 
     def disks_of(self, x) -> np.ndarray:
-        return np.asarray(x)[self.n_nodes:]
+        return np.asarray(x)[self.n_nodes: self.n_nodes + self.n_disks]
 
     def cavity_of(self, x) -> np.ndarray:
         """The cavity's boundary points at ``x`` (the inner wall's nodes), (C, 2)."""
@@ -364,7 +444,7 @@ class RingModel:
         """
         x = np.asarray(x, dtype=float).reshape(-1, 2)
         a = self._arrays
-        disks = x[self.n_nodes:]
+        disks = x[self.n_nodes: self.n_nodes + self.n_disks]
         r = a["radii"]
         pp, pw = a["pp"], a["pw"]
         st = self.stiffness
@@ -417,6 +497,7 @@ class RingModel:
         """Plain data describing the model (for records)."""
         return {"ring": self.ring.parameters(), "fill": self.fill.to_dict(),
                 "stiffness": self.stiffness.to_dict(), "as_built": self.as_built.to_dict(),
+                **({"friction": self.friction.to_dict()} if self.friction.active else {}),
                 "n_disks": self.n_disks, "n_wall_nodes": self.n_nodes,
                 "n_segments": int(self.structure.n_segments),
                 "cell_seeds": list(self.cell_seeds),

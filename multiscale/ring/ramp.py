@@ -11,8 +11,13 @@
    whose :class:`StepRecord` goes into the :class:`Ramp`.
 
 Energy bookkeeping: between converged steps the work of the load (trapezoidal rule in
-the load parameter) equals the change of stored energy when the contact network does
-not change; the difference is reported as the energy dissipated (a snap).
+the load parameter) equals the change of stored energy plus what friction dissipated
+(:mod:`multiscale.ring.friction`, from the contacts that slid); the work minus the change
+of stored energy is reported as the energy dissipated (friction and snaps together).
+
+With friction the ramp carries the friction's history (:class:`FrictionState`) from each
+converged step to the next, and keeps it for every state (:attr:`Ramp.histories`), so a
+shear ramp can start from any state of a bulk ramp with the springs it had there.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ import numpy as np
 from multiscale.errors import ConfigError
 from multiscale.io.json import read_json, write_json_atomic
 from multiscale.ring.checks import MAX_ESCAPES, unstable_mode
+from multiscale.ring.friction import FrictionState
 from multiscale.ring.loads import Load, ShearSetup, grip_forces, kernel_load
 from multiscale.ring.model import RingModel
 from multiscale.ring.relax import FORCE_TOLERANCE_N, Relaxation
@@ -53,6 +59,8 @@ class StepRecord:
     displacement and ``shear_force_n`` the reaction it applies along its direction;
     ``clamp_force_n`` is the clamp's force along that direction (minus the reaction
     when nothing else holds the ring). ``wall_contacts``: touching wall pairs.
+    ``friction_dissipated_nmm``: the work friction dissipated in the step (contacts and
+    substrate), part of ``dissipated_nmm``.
     """
 
     step: int
@@ -79,6 +87,7 @@ class StepRecord:
     shear_displacement_imposed_mm: float = 0.0
     clamp_force_n: float = 0.0
     wall_contacts: int = 0
+    friction_dissipated_nmm: float = 0.0
 
     @property
     def load(self) -> Load:
@@ -102,6 +111,8 @@ class Ramp:
         Why the loading of a displacement-driven shear stopped: ``"force"`` (the reaction
         reached its largest value), ``"displacement"`` (the largest travel) or
         ``"collapse: ..."``; ``""`` for the other ramps.
+    histories : tuple of FrictionState, or ()
+        With friction: the history at every state.
     """
 
     kind: str
@@ -110,16 +121,24 @@ class Ramp:
     model: dict
     shear: ShearSetup | None = None
     ended: str = ""
+    histories: tuple = ()
 
     def column(self, name: str) -> np.ndarray:
         """One field of every step as an array."""
         return np.array([getattr(s, name) for s in self.steps])
 
+    def history(self, i: int) -> FrictionState | None:
+        """The friction's history at state ``i`` (None without friction)."""
+        return self.histories[i] if self.histories else None
+
     def to_dict(self) -> dict:
-        return {"kind": self.kind, "model": self.model, "ended": self.ended,
+        data = {"kind": self.kind, "model": self.model, "ended": self.ended,
                 "shear": None if self.shear is None else self.shear.to_dict(),
                 "steps": [asdict(s) for s in self.steps],
                 "states": np.asarray(self.states).tolist()}
+        if self.histories:
+            data["friction_histories"] = [h.to_dict() for h in self.histories]
+        return data
 
     @classmethod
     def from_dict(cls, data: dict) -> Ramp:
@@ -128,8 +147,11 @@ class Ramp:
             steps = tuple(StepRecord(**{k: v for k, v in s.items() if k in known})
                           for s in data["steps"])
             shear = None if data.get("shear") is None else ShearSetup.from_dict(data["shear"])
-            return cls(data["kind"], steps, np.asarray(data["states"], dtype=float),
-                       data["model"], shear, str(data.get("ended", "")))
+            states = np.asarray(data["states"], dtype=float)
+            histories = tuple(FrictionState.from_dict(h, x) for h, x in
+                              zip(data.get("friction_histories", ()), states, strict=False))
+            return cls(data["kind"], steps, states, data["model"], shear,
+                       str(data.get("ended", "")), histories)
         except (AttributeError, KeyError, TypeError, ValueError) as exc:
             raise ConfigError(f"ramp record is malformed ({type(exc).__name__}: {exc})") \
                 from None
@@ -174,12 +196,14 @@ class ContactNetwork:
 class Equilibrium:
     """What the relax step gives: the converged state under ``load``.
 
-    ``instabilities`` counts the pushes along unstable modes it took.
+    ``instabilities`` counts the pushes along unstable modes it took; ``start`` is the
+    friction's history the step started from (None without friction).
     """
 
     load: Load
     relaxation: Relaxation
     instabilities: int = 0
+    start: FrictionState | None = None
 
     @property
     def x(self) -> np.ndarray:
@@ -198,28 +222,35 @@ class Step:
 # --------------------------------------------------------------------- steps
 def relax_step(model: RingModel, x, load: Load, shear: ShearSetup | None = None,
                force_tolerance_n: float = FORCE_TOLERANCE_N, max_steps: int = 2_000_000,
-               stability: bool = False, where: str = "") -> Equilibrium:
+               stability: bool = False, where: str = "",
+               history: FrictionState | None = None) -> Equilibrium:
     """Minimise under ``load`` from ``x``; with ``stability``, escape unstable equilibria.
+
+    With friction the tangential springs count from ``history`` (the previous converged
+    state's; default: none at ``x``), also after a push.
 
     After convergence the Hessian over the free coordinates is tested for a negative
     curvature (:func:`multiscale.ring.checks.unstable_mode`); along one, the state is
     pushed and minimised again, at most :data:`multiscale.ring.checks.MAX_ESCAPES` times.
     """
     kl = kernel_load(model, load, shear)
+    if history is None and model.friction.active:
+        history = FrictionState.fresh(model, x)
     if shear is not None and shear.control == "displacement":
         x = shear.impose(x, load.shear_displacement_mm)
-    res = model.relax(x, kl, force_tolerance_n, max_steps=max_steps, where=where)
+    res = model.relax(x, kl, force_tolerance_n, max_steps=max_steps, where=where,
+                      history=history)
     escapes = 0
     if stability:
         while escapes < MAX_ESCAPES:
-            mode = unstable_mode(model, res.x, kl)
+            mode = unstable_mode(model, res.x, kl, history=history)
             if mode is None:
                 break
             escapes += 1
             log.info("%s: unstable equilibrium, pushed along its mode (%d)", where, escapes)
             res = model.relax(res.x + mode, kl, force_tolerance_n, max_steps=max_steps,
-                              where=where)
-    return Equilibrium(load, res, escapes)
+                              where=where, history=history)
+    return Equilibrium(load, res, escapes, history)
 
 
 def _load_work(before: StepRecord, load: Load, outer_area_mm2: float, cord_length_mm: float,
@@ -249,7 +280,8 @@ def record_step(model: RingModel, index: int, equilibrium: Equilibrium,
     h = model.height_mm
     clamp = 0.0
     if shear is not None:
-        reaction, clamp_vector = grip_forces(model, x, load, shear)
+        reaction, clamp_vector = grip_forces(model, x, load, shear,
+                                             history=equilibrium.start)
         clamp = float(clamp_vector @ np.array(shear.direction))
         if shear.control == "displacement":
             load = replace(load, shear_force_n=reaction)
@@ -277,7 +309,8 @@ def record_step(model: RingModel, index: int, equilibrium: Equilibrium,
         fire_steps=res.n_steps, max_force_n=res.max_force_n,
         instabilities=equilibrium.instabilities,
         shear_displacement_imposed_mm=load.shear_displacement_mm, clamp_force_n=clamp,
-        wall_contacts=model.touching_walls(x))
+        wall_contacts=model.touching_walls(x),
+        friction_dissipated_nmm=0.0 if previous is None else res.friction_dissipated_nmm)
     return Step(record, network, x)
 
 
@@ -286,7 +319,7 @@ def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearS
                  kind: str = "bulk", force_tolerance_n: float = FORCE_TOLERANCE_N,
                  contact_threshold_n: float = CONTACT_THRESHOLD_N, progress: bool = False,
                  label: str = "", max_steps: int = 2_000_000,
-                 stability: bool = False) -> Ramp:
+                 stability: bool = False, history: FrictionState | None = None) -> Ramp:
     """Apply ``loads`` one after the other, each a FIRE minimisation from the last state.
 
     Parameters
@@ -316,6 +349,9 @@ def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearS
         for the BLAS threads. Of 79 converged states of the 7-particle main job
         checked, one was unstable: the ring pressurised at 0.02 MPa before shear.
 
+    history : FrictionState, optional
+        With friction, the history at ``x0`` (default: none, the ring just assembled).
+
     Raises
     ------
     ConvergenceError, RingCollapseError
@@ -328,16 +364,20 @@ def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearS
 
         iterator = tqdm(loads, desc=label or kind, unit="step", leave=False)
     steps: list[Step] = []
+    histories: list[FrictionState] = []
     previous = None
     for i, load in enumerate(iterator):
         where = f"{label + ' ' if label else ''}{kind} step {i} ({load.describe()})"
         equilibrium = relax_step(model, x, load, shear, force_tolerance_n, max_steps,
-                                 bool(stability), where)
+                                 bool(stability), where, history)
         previous = record_step(model, i, equilibrium, previous, shear, contact_threshold_n)
         steps.append(previous)
         x = previous.x
+        history = equilibrium.relaxation.history
+        if history is not None:
+            histories.append(history)
     return Ramp(kind, tuple(s.record for s in steps), np.array([s.x for s in steps]),
-                model.describe(), shear)
+                model.describe(), shear, histories=tuple(histories))
 
 
 #: Default largest travel of the driven element, mm: 10 % of the cavity's radius, far
@@ -353,7 +393,8 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
                           force_tolerance_n: float = FORCE_TOLERANCE_N,
                           contact_threshold_n: float = CONTACT_THRESHOLD_N,
                           stability: bool = False, progress: bool = False, label: str = "",
-                          max_steps: int = 2_000_000, fixed_cell: int = 0) -> Ramp:
+                          max_steps: int = 2_000_000, fixed_cell: int = 0,
+                          history: FrictionState | None = None) -> Ramp:
     """A displacement-controlled shear ramp from the equilibrium ``x0`` under ``base``.
 
     The bottom cell's straight outer element is clamped at its place in ``x0``, the top
@@ -366,7 +407,8 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
     first state (u = 0) is recorded too. A step in which the ring collapses (a cell
     folds: the frictionless ring is a mechanism in shear) ends the loading branch there:
     it is logged, the ramp unloads from the last converged state, and
-    ``Ramp.ended`` says so.
+    ``Ramp.ended`` says so. With friction, ``history`` is the friction's at ``x0`` (a bulk
+    ramp's :meth:`Ramp.history`), carried through the ramp.
     """
     from multiscale.errors import ParameterError, RingCollapseError
 
@@ -383,19 +425,23 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
         bar = tqdm(total=2 * steps if unload else steps, desc=label or "shear", unit="step",
                    leave=False)
     records: list[Step] = []
+    histories: list[FrictionState] = []
     x = np.array(x0, dtype=float)
     ended = "force"
 
     def advance(u: float) -> Step:
-        nonlocal x
+        nonlocal x, history
         load = replace(base, shear_force_n=0.0, shear_displacement_mm=float(u))
         where = f"{label + ' ' if label else ''}shear step {len(records)} ({load.describe()})"
         eq = relax_step(model, x, load, setup, force_tolerance_n, max_steps, bool(stability),
-                        where)
+                        where, history)
         step = record_step(model, len(records), eq, records[-1] if records else None, setup,
                            contact_threshold_n)
         records.append(step)
         x = step.x
+        history = eq.relaxation.history
+        if history is not None:
+            histories.append(history)
         if bar is not None:
             bar.update(1)
         return step
@@ -430,4 +476,4 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
         if bar is not None:
             bar.close()
     return Ramp("shear", tuple(s.record for s in records), np.array([s.x for s in records]),
-                model.describe(), setup, ended)
+                model.describe(), setup, ended, tuple(histories))

@@ -18,6 +18,7 @@ from multiscale._validate import positive_length
 from multiscale.dem.fire import FireParams
 from multiscale.errors import ConvergenceError, ParameterError
 from multiscale.ring import _kernels as kern
+from multiscale.ring.friction import FrictionState, advance
 from multiscale.ring.loads import NO_LOAD, KernelLoad
 
 if TYPE_CHECKING:
@@ -37,11 +38,11 @@ class Relaxation:
 
     Attributes
     ----------
-    x : (n_nodes + n_disks, 2) array
-        Nodes then disk centres, mm.
+    x : (rows, 2) array
+        Nodes, disk centres, then the disks' arc coordinates (with friction), mm.
     energy_nmm : float
         Total potential (internal energy plus load potentials), N mm.
-    parts : (8,) array
+    parts : (9,) array
         Its parts, named by :data:`multiscale.ring.model.PART_NAMES`, N mm.
     n_steps : int
         FIRE steps.
@@ -49,6 +50,10 @@ class Relaxation:
         Largest force on a node or disk at the end, N.
     rebuilds : int
         Times the wall-contact list was made again during the run.
+    history : FrictionState or None
+        With friction: the history at ``x``, for the next step.
+    friction_dissipated_nmm : float
+        The work friction dissipated since the history the run started from, N mm.
     """
 
     x: np.ndarray
@@ -57,10 +62,13 @@ class Relaxation:
     n_steps: int
     max_force_n: float
     rebuilds: int = 0
+    history: FrictionState | None = None
+    friction_dissipated_nmm: float = 0.0
 
     @property
     def internal_energy_nmm(self) -> float:
-        """Stored elastic energy: wall segments, hinges, bending, contacts, N mm."""
+        """Stored elastic energy: wall segments, hinges, bending, contacts, the friction's
+        springs, N mm."""
         return float(self.parts[: kern.PRESSURE].sum())
 
 
@@ -90,11 +98,15 @@ def fire_params(model: RingModel) -> FireParams:
 def relax(model: RingModel, x, load: KernelLoad = NO_LOAD,
           force_tolerance_n: float = FORCE_TOLERANCE_N,
           max_steps: int = 2_000_000, fire: FireParams | None = None,
-          chunk: int = 50_000, where: str = "") -> Relaxation:
+          chunk: int = 50_000, where: str = "",
+          history: FrictionState | None = None) -> Relaxation:
     """FIRE-minimise from ``x`` under ``load`` until every force is below the tolerance.
 
     Runs the compiled loop in chunks of ``chunk`` steps and checks the state between
-    chunks (:meth:`RingModel.check`), so a ring that collapses is stopped early.
+    chunks (:meth:`RingModel.check`), so a ring that collapses is stopped early. With
+    friction the tangential springs count from ``history`` (the last converged state's;
+    default: none, a ring just assembled at ``x``) and the result carries the history at
+    the new state and the work dissipated.
 
     Raises
     ------
@@ -104,11 +116,13 @@ def relax(model: RingModel, x, load: KernelLoad = NO_LOAD,
         if walls pass through walls or disks leave their cells.
     """
     tol = positive_length("force_tolerance_n", force_tolerance_n, ParameterError)
+    if history is None and model.friction.active:
+        history = FrictionState.fresh(model, x)
     if fire is not None:
-        return _minimise(model, x, load, tol, max_steps, fire, chunk, where)
+        return _minimise(model, x, load, tol, max_steps, fire, chunk, where, history)
     fire = fire_params(model)
     try:
-        return _minimise(model, x, load, tol, max_steps, fire, chunk, where)
+        return _minimise(model, x, load, tol, max_steps, fire, chunk, where, history)
     except ConvergenceError as exc:
         if fire == SAFE_FIRE:
             raise
@@ -116,11 +130,12 @@ def relax(model: RingModel, x, load: KernelLoad = NO_LOAD,
         # of it: the steps of 1.8/sqrt(bound) then oscillate; start again with the safe
         # step of the hinged-bar model
         log.info("%s: %s; again with FIRE's safe step", where or "relaxation", exc)
-        return _minimise(model, x, load, tol, max_steps, SAFE_FIRE, chunk, where)
+        return _minimise(model, x, load, tol, max_steps, SAFE_FIRE, chunk, where, history)
 
 
 def _minimise(model: RingModel, x, load: KernelLoad, tol: float, max_steps: int,
-              fire: FireParams, chunk: int, where: str) -> Relaxation:
+              fire: FireParams, chunk: int, where: str,
+              history: FrictionState | None) -> Relaxation:
     """The chunked FIRE run of :func:`relax` with the given parameters."""
     x = np.ascontiguousarray(x, dtype=float).reshape(-1, 2).copy()
     v = np.zeros_like(x)
@@ -128,7 +143,7 @@ def _minimise(model: RingModel, x, load: KernelLoad, tol: float, max_steps: int,
     scalars = fire.initial_scalars(dt)
     params = fire.kernel_params()
     f = np.zeros_like(x)
-    system = model.system(load, model.wall_contacts(x))
+    system = model.system(load, model.wall_contacts(x), history)
     done, rebuilds = 0, 0
     while True:
         energy, n, status, fmax, scalars = kern.ring_fire(
@@ -152,7 +167,10 @@ def _minimise(model: RingModel, x, load: KernelLoad, tol: float, max_steps: int,
     parts = system.parts[: kern.N_PARTS].copy()
     log.debug("%s: converged in %d FIRE steps (%d wall-contact lists), max force %.2g N",
               where, done, rebuilds + 1, fmax)
-    return Relaxation(x, float(energy), parts, done, float(fmax), rebuilds)
+    if history is None:
+        return Relaxation(x, float(energy), parts, done, float(fmax), rebuilds)
+    after, lost = advance(model, x, history)
+    return Relaxation(x, float(energy), parts, done, float(fmax), rebuilds, after, lost)
 
 
 def _listed(contacts) -> dict:
