@@ -32,7 +32,9 @@ return mapping of an elasto-plastic law, backward Euler over the step):
   :math:`\Delta\theta_{ab}` the segment's rotation.
 
 Both vanish exactly for a rigid rotation of the pair (the law is objective), and the
-forces, applied at those arms, conserve linear and angular momentum exactly. At the end of a converged step the history becomes the elastic part
+forces, applied at those arms, conserve linear and angular momentum exactly.
+
+At the end of a converged step the history becomes the elastic part
 (:math:`u` where it sticks, :math:`\pm\mu F_n/k_t` where it slides, 0 where the contact
 opened) and the step dissipates :math:`\mu F_n (|u| - \mu F_n/k_t)` per sliding contact.
 

@@ -21,9 +21,9 @@ Parameters and their sources (mm, N):
   perimeters and solid top and bottom layers, 20 % infill inside, PrusaSlicer's 0.20 mm
   profile for the MK3S); the 7-particle ring weighs 1.89 N (walls 0.56 N, disks 1.33 N),
   so the paper's 1 N gives ``substrate_mu`` = 0.53 (:data:`SUBSTRATE_MU`; the tests
-  recompute it from the weights). A stick displacement of ``stick_mm`` = 0.01 mm before a part slides
-  regularises the rigid-plastic drag (its stiffness ``cap / stick`` is a thousandth of a
-  contact's; halving it changes no modulus by more than the ramp's resolution).
+  recompute it from the weights). A stick displacement of ``stick_mm`` = 0.01 mm before a
+  part slides regularises the rigid-plastic drag (its stiffness ``cap / stick``, about
+  1 N/mm for a disk, is a thousandth of a contact's).
 
 ``Friction.none()`` (all zero) is the frictionless model of part 1, bit for bit.
 """

@@ -15,8 +15,13 @@ from multiscale.errors import ConvergenceError, ParameterError
 from multiscale.ring import Friction, FrictionState, RingModel, Stiffness, bulk_loads, quasi_static
 from multiscale.ring import _kernels as kern
 from multiscale.ring._friction import friction_forces
-from multiscale.ring.friction import (PAPER_SLIDING_FORCE_N, SUBSTRATE_MU, mindlin_ratio,
-                                      printed_mass_g, weights_n)
+from multiscale.ring.friction import (
+    PAPER_SLIDING_FORCE_N,
+    SUBSTRATE_MU,
+    mindlin_ratio,
+    printed_mass_g,
+    weights_n,
+)
 from multiscale.ring.loads import KernelLoad
 from multiscale.ring.structure import AsBuilt
 
@@ -207,7 +212,8 @@ def test_the_sheet_holds_a_push_below_its_coulomb_limit_and_lets_the_ring_slide_
     else:
         # at any displacement the drag is capped: the net force never vanishes
         for d in (0.1, 1.0, 10.0):
-            f = model.energy_and_forces(x + [d, 0.0], load, history=FrictionState.fresh(model, x))[2]
+            fresh = FrictionState.fresh(model, x)
+            f = model.energy_and_forces(x + [d, 0.0], load, history=fresh)[2]
             # to the round-off of the stiff bonds on a translated ring (1e5 N/mm x 1e-14 mm)
             assert f[:, 0] == pytest.approx((share - 1.0) * fr.substrate_mu * nodes, abs=1e-9)
         with pytest.raises(ConvergenceError):
