@@ -11,8 +11,8 @@ from multiscale.ring.structure import DEFAULT_IMPERFECTION_MM, DEFAULT_SEGMENT_M
 #: The contact laws of ``--contact-law`` (:data:`multiscale.ring.calibrated.CONTACT_LAWS`).
 CONTACT_LAWS = ("power", "linear")
 
-__all__ = ["add_model_options", "as_built_from_args", "check_model_options", "ramp_seconds",
-           "stiffness_from_args"]
+__all__ = ["add_model_options", "as_built_from_args", "check_model_options",
+           "friction_from_args", "ramp_seconds", "stiffness_from_args"]
 
 #: The stiffness options, their ``Stiffness`` fields and units.
 STIFFNESS_OPTIONS = (("k_pp", "k_pp_n_per_mm", "N/mm"), ("k_pb", "k_pb_n_per_mm", "N/mm"),
@@ -61,14 +61,59 @@ def add_model_options(p) -> None:
     p.add_argument("--k-theta", type=float, help="hinge stiffness, N mm/rad (0: free hinges)")
     p.add_argument("--wall", type=float, help="axial stiffness of every wall, N/mm "
                                              "(default: E A / L from the calibration)")
+    g = p.add_argument_group("friction (default: on, multiscale.ring.friction)")
+    g.add_argument("--mu", type=float, metavar="MU",
+                   help="Coulomb coefficient of every contact, disk-disk and disk-wall "
+                        "(default: 0.4, printed PLA on PLA)")
+    g.add_argument("--mu-pp", type=float, metavar="MU", help="disk-disk only")
+    g.add_argument("--mu-pw", type=float, metavar="MU", help="disk-wall only")
+    g.add_argument("--substrate-mu", type=float, metavar="MU",
+                   help="Coulomb coefficient of the parts on the sheet (default: 0.53: the "
+                        "paper's 1 N to slide the 7-particle ring over its printed weight)")
+    g.add_argument("--infill", type=float, metavar="FRACTION",
+                   help="infill of the printed parts, for their weight (default: 0.2)")
+    g.add_argument("--no-rotation", action="store_true",
+                   help="disks slide but do not turn (a comparison)")
+    g.add_argument("--frictionless", action="store_true",
+                   help="no friction at all (the model of part 1): mu = 0, no substrate drag")
     p.add_argument("--tolerance", type=float, default=1e-6,
                    help="force tolerance of every minimisation, N (default: %(default)s)")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
 
 
 def check_model_options(args) -> None:
-    """Refuse bad stiffness and tolerance options by their option names, before any work."""
+    """Refuse bad stiffness, friction and tolerance options by their names, before any work."""
     stiffness_from_args(args)
+    friction_from_args(args)
+
+
+def friction_from_args(args):
+    """The :class:`~multiscale.ring.friction.Friction` of the options (checked: a bad one
+    raises naming the option)."""
+    from multiscale.ring.friction import Friction
+
+    if getattr(args, "frictionless", False):
+        given = [o for o in ("mu", "mu_pp", "mu_pw", "substrate_mu")
+                 if getattr(args, o, None) is not None]
+        if given:
+            raise ParameterError(f"--frictionless contradicts --{given[0].replace('_', '-')}; "
+                                 "give one or the other")
+        return Friction.none()
+    changes = {}
+    if getattr(args, "mu", None) is not None:
+        changes.update(mu_pp=args.mu, mu_pw=args.mu)
+    for option in ("mu_pp", "mu_pw", "substrate_mu", "infill"):
+        if getattr(args, option, None) is not None:
+            changes[option] = getattr(args, option)
+    if getattr(args, "no_rotation", False):
+        changes["rotation"] = False
+    try:
+        return Friction(**changes)
+    except MultiscaleError as exc:
+        text = str(exc)
+        for field in ("mu_pp", "mu_pw", "substrate_mu", "infill"):
+            text = text.replace(field, f"--{field.replace('_', '-')}")
+        raise type(exc)(text) from None
 
 
 def as_built_from_args(args):

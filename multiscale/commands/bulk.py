@@ -24,6 +24,7 @@ def _run(args) -> int:
     from multiscale.commands._common import start_message
     from multiscale.commands._ring_options import (
         as_built_from_args,
+        friction_from_args,
         ramp_seconds,
         stiffness_from_args,
     )
@@ -36,7 +37,8 @@ def _run(args) -> int:
     check_args(args)
     ring = ring_from_config(args.config)
     model = RingModel.build(ring, Fill.parse(args.fill, seed=args.seed), stiffness_from_args(args),
-                            as_built=as_built_from_args(args))
+                            as_built=as_built_from_args(args),
+                            friction=friction_from_args(args))
     if args.load == "cord":
         top = args.max_pressure * ring.outer_radius * ring.height
         loads = bulk_loads(top, args.steps, not args.no_unload, kind="cord")
@@ -56,7 +58,8 @@ def _run(args) -> int:
              "cord_tension_n": s.cord_tension_n, "cord_fraction": s.cord_fraction,
              "area_strain": float(bc.area_strain[i]),
              "B_over_E": None if b_mpa[i] != b_mpa[i] else float(b_mpa[i] / e),
-             "rearranged": s.rearranged, "dissipated_nmm": s.dissipated_nmm}
+             "rearranged": s.rearranged, "dissipated_nmm": s.dissipated_nmm,
+             "friction_dissipated_nmm": s.friction_dissipated_nmm}
             for i, s in enumerate(ramp.steps)]
     if args.json:
         print(json.dumps({"model": model.describe(), "steps": rows}, indent=2))

@@ -52,6 +52,7 @@ def _run(args) -> int:
     from multiscale.commands._common import start_message
     from multiscale.commands._ring_options import (
         as_built_from_args,
+        friction_from_args,
         ramp_seconds,
         stiffness_from_args,
     )
@@ -67,7 +68,8 @@ def _run(args) -> int:
     check_args(args)
     ring = ring_from_config(args.config)
     model = RingModel.build(ring, Fill.parse(args.fill, seed=args.seed), stiffness_from_args(args),
-                            as_built=as_built_from_args(args))
+                            as_built=as_built_from_args(args),
+                            friction=friction_from_args(args))
     n_shear = args.steps * (1 if args.no_unload else 2)
     start_message(args, f"{args.pressure_steps} pressure steps to {args.pressure:g} MPa, then "
                         f"{n_shear} shear steps to {args.max_force:g} N, {model.n_disks} disks",
@@ -82,7 +84,7 @@ def _run(args) -> int:
     ramp = shear_by_displacement(model, pre.states[-1], pre.steps[-1].load, args.max_force,
                                  args.steps, unload=not args.no_unload,
                                  force_tolerance_n=args.tolerance, progress=args.progress,
-                                 stability=True)
+                                 stability=True, history=pre.history(-1))
     if args.out:
         save_or_fallback(args.out, ramp.to_json, "the ramp")
     sc = shear_curve(model, ramp)

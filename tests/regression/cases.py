@@ -178,10 +178,10 @@ RTOL = 1e-9
 
 #: The options of the idealised ring of before the beams (issue "the physical ring, part
 #: 1"): one bond per wall, perfect, disks as enumerated, walls that do not touch, the
-#: closed-form linear springs, no stability check (the bulk command had none).
+#: closed-form linear springs, no stability check (the bulk command had none), no friction.
 IDEAL_RING = ("--segment-length", 0, "--imperfection", 0, "--clearance", 0,
               "--no-wall-contact", "--corner-hinges", "--calibration", "default",
-              "--contact-law", "linear", "--no-stability")
+              "--contact-law", "linear", "--no-stability", "--frictionless")
 
 CASES = (
     Case("enumerate_N7_400", ("enumerate", "--particles", 7, "--trials", 400, "--seed", 0,
@@ -210,8 +210,10 @@ CASES = (
          "ramp", RTOL, "pressure bulk ramp, one 45 mm disk per cell, 4 steps (the "
          "idealised ring, as bulk_cord_N7)"),
     Case("shear_N7", ("shear", "--fill", N7, "--pressure", 0.03, "--steps", 3,
-                      "--max-force", 6.0, "--window", 1.0, 6.0, "--no-unload"), "ramp", RTOL,
-         "shear ramp of the 7-particle ring at 0.03 MPa, 3 steps to 6 N"),
+                      "--max-force", 6.0, "--window", 1.0, 6.0, "--no-unload",
+                      "--frictionless"), "ramp", RTOL,
+         "shear ramp of the 7-particle ring at 0.03 MPa, 3 steps to 6 N, frictionless: "
+         "mu = 0 gives back the frictionless ring as built of part 1 (golden of 1d8aa10)"),
     Case("study_reduced", ("reduced_study.toml",), "study", RTOL,
          "reduced study (7 particles, one 44.5 mm disk): table and CSV columns"),
 )
