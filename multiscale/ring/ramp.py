@@ -384,6 +384,8 @@ def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearS
 #: beyond the strains of a G fit (the paper's gamma reaches ~0.1) and before a
 #: frictionless ring, a mechanism in shear, folds its cells.
 MAX_SHEAR_DISPLACEMENT_MM = 10.0
+#: Largest displacement step of a shear ramp with friction, mm.
+FRICTION_STEP_MM = 0.5
 
 
 def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, steps: int,
@@ -394,7 +396,8 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
                           contact_threshold_n: float = CONTACT_THRESHOLD_N,
                           stability: bool = False, progress: bool = False, label: str = "",
                           max_steps: int = 2_000_000, fixed_cell: int = 0,
-                          history: FrictionState | None = None) -> Ramp:
+                          history: FrictionState | None = None,
+                          max_step_mm: float | None = None) -> Ramp:
     """A displacement-controlled shear ramp from the equilibrium ``x0`` under ``base``.
 
     The bottom cell's straight outer element is clamped at its place in ``x0``, the top
@@ -408,7 +411,10 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
     folds: the frictionless ring is a mechanism in shear) ends the loading branch there:
     it is logged, the ramp unloads from the last converged state, and
     ``Ramp.ended`` says so. With friction, ``history`` is the friction's at ``x0`` (a bulk
-    ramp's :meth:`Ramp.history`), carried through the ramp.
+    ramp's :meth:`Ramp.history`), carried through the ramp. ``max_step_mm`` caps the
+    displacement step (default: none; :data:`FRICTION_STEP_MM` with friction, whose
+    return mapping integrates the slip over a step: a ring sliding on its sheet at a
+    constant force would otherwise double its steps to millimetres).
     """
     from multiscale.errors import ParameterError, RingCollapseError
 
@@ -468,6 +474,10 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
                 break
             rise = force - records[-2].record.shear_force_n
             du = float(np.clip(target * du / rise, 0.5 * du, 2.0 * du)) if rise > 0 else 2 * du
+            if max_step_mm is not None:
+                du = min(du, max_step_mm)
+            elif model.friction.active:
+                du = min(du, FRICTION_STEP_MM)
             du = min(du, max_displacement_mm - u)
         if unload:
             for back in path[-2::-1]:
