@@ -19,7 +19,13 @@ torque over the radius (N), like every other force of the minimiser.
 
 Within one load step the elongation is the history :math:`u_0` at the start of the step
 plus the relative tangential displacement since then, in the current contact frame (the
-return mapping of an elasto-plastic law, backward Euler over the step):
+return mapping of an elasto-plastic law over the step). The spring's stiffness is taken
+at the step's start and its limit is :math:`\mu \min(F_n, F_n^0)`: within a step the
+law is then the gradient of the elasto-plastic potential of :math:`u` (up to the turn
+of the contact frame) whenever the contact is not unloading, so the minimiser sees a
+potential; with the current :math:`k_t(F_n)` and :math:`\mu F_n` the forces have a curl
+and FIRE circles for 10^5 steps. A contact that forms during a step starts to rub in the
+next one (its history starts at 0), one that opens drops its force at once.
 
 - disk i against disk j (normal :math:`\hat n` from j to i, centres :math:`r` apart,
   :math:`\sigma = R_i + R_j`): :math:`\Delta u = (\Delta x_i - \Delta x_j)\cdot\hat t
@@ -122,10 +128,19 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
                 if update:
                     new_ut_pp[c] = 0.0
                 continue
+            # the spring's stiffness and limit from the step's start (see the module)
+            d0x = x0[j, 0] - x0[k, 0]
+            d0y = x0[j, 1] - x0[k, 1]
+            r0 = np.sqrt(d0x * d0x + d0y * d0y)
+            if r0 >= sigma:
+                if update:
+                    new_ut_pp[c] = 0.0
+                continue
+            xi0 = 1.0 - r0 / sigma
+            fn0 = repulsive_contact(xi0, eps_pp[c], sigma, alpha_pp)[1]
+            kt = kappa * (alpha_pp - 1.0) * fn0 / (xi0 * sigma)
             r = np.sqrt(r2)
-            xi = 1.0 - r / sigma
-            fn = repulsive_contact(xi, eps_pp[c], sigma, alpha_pp)[1]
-            kt = kappa * (alpha_pp - 1.0) * fn / (xi * sigma)
+            fn = repulsive_contact(1.0 - r / sigma, eps_pp[c], sigma, alpha_pp)[1]
             tx, ty = -dy / r, dx / r
             # lever arms R r / sigma: they add up to the distance of the centres
             arm = r / sigma
@@ -133,7 +148,7 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
                   + (x[j, 1] - x0[j, 1] - x[k, 1] + x0[k, 1]) * ty
                   - arm * (_arc(x, rot0, p) - _arc(x0, rot0, p))
                   - arm * (_arc(x, rot0, q) - _arc(x0, rot0, q)))
-            ft, elastic, lost = _coulomb(ut_pp[c] + du, kt, mu_pp * fn)
+            ft, elastic, lost = _coulomb(ut_pp[c] + du, kt, mu_pp * min(fn, fn0))
             f[j, 0] -= ft * tx
             f[j, 1] -= ft * ty
             f[k, 0] += ft * tx
@@ -154,9 +169,15 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
                 if update:
                     new_ut_pw[c] = 0.0
                 continue
-            xi = 1.0 - gap / rad
-            fn = repulsive_contact(xi, eps_pw[c], rad, alpha_pw)[1]
-            kt = kappa * (alpha_pw - 1.0) * fn / (xi * rad)
+            gap0 = disk_wall(x0, j, x0, bonds, pw[c, 1], half_t)[6]
+            if gap0 >= rad:
+                if update:
+                    new_ut_pw[c] = 0.0
+                continue
+            xi0 = 1.0 - gap0 / rad
+            fn0 = repulsive_contact(xi0, eps_pw[c], rad, alpha_pw)[1]
+            kt = kappa * (alpha_pw - 1.0) * fn0 / (xi0 * rad)
+            fn = repulsive_contact(1.0 - gap / rad, eps_pw[c], rad, alpha_pw)[1]
             tx, ty = -dy / dist, dx / dist
             ex, ey = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
             e0x, e0y = x0[b, 0] - x0[a, 0], x0[b, 1] - x0[a, 1]
@@ -167,7 +188,7 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
             arm = gap / rad
             du = ((x[j, 0] - x0[j, 0] - wx) * tx + (x[j, 1] - x0[j, 1] - wy) * ty
                   - arm * (_arc(x, rot0, d_) - _arc(x0, rot0, d_)) - half_t * turn)
-            ft, elastic, lost = _coulomb(ut_pw[c] + du, kt, mu_pw * fn)
+            ft, elastic, lost = _coulomb(ut_pw[c] + du, kt, mu_pw * min(fn, fn0))
             add_wall_force(f, j, f, a, b, s, -ft * tx, -ft * ty)
             _add_arc(f, rot0, d_, arm * ft)
             # the force acts on the wall's face, t/2 off its centre-line: a couple
