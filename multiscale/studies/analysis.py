@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -44,20 +43,18 @@ from multiscale.measure import (
     signed_shear_strain,
 )
 from multiscale.ring.estimates import HandEstimates, hand_estimates
-from multiscale.studies.trends import ConfigurationTrends, Verdict, configuration_trends, verdict
+from multiscale.studies.trends import ConfigurationTrends, configuration_trends
 
 if TYPE_CHECKING:
     from multiscale.ring import Ramp, RingModel
-    from multiscale.studies.runner import ConfigurationRun
+    from multiscale.studies.runner import RealisationRun
 
 __all__ = [
     "BulkCurve",
     "ConfigurationAnalysis",
     "ShearCurve",
-    "StudyAnalysis",
     "TableRow",
     "analyse_configuration",
-    "analyse_study",
     "bulk_curve",
     "compression_of",
     "fit_shear",
@@ -235,22 +232,43 @@ def fit_shear(curve: ShearCurve, force_window_n: tuple[float, float]
         return None, small
 
 
-def compression_of(model: RingModel, ramp: Ramp, curve: BulkCurve,
-                   n_bins: int = COMPRESSION_BINS) -> CompressionFraction | None:
-    """The compression fraction of the loading branch in ``n_bins`` equal pressure bins."""
-    up = curve.loading
-    p_up = curve.pressure_mpa[up]
-    edges = np.linspace(0.0, max(float(p_up.max()), 1e-12), n_bins + 1)
+def _networks(model: RingModel, ramp: Ramp, curve: BulkCurve) -> list:
+    """The contact network of every state of the loading branch."""
     networks = []
-    for x in ramp.states[: int(up.sum())]:
+    for x in ramp.states[: int(curve.loading.sum())]:
         c = model.contacts(x, threshold_n=NETWORK_THRESHOLD_N)
         networks.append((frozenset(map(tuple, c["pp"].tolist())),
                          frozenset(zip(c["pw"][:, 0].tolist(), c["pw_wall"].tolist(),
                                        strict=True))))
+    return networks
+
+
+def compression_of(model: RingModel, ramp: Ramp, curve: BulkCurve,
+                   n_bins: int = COMPRESSION_BINS, top_mpa: float | None = None,
+                   networks=None) -> CompressionFraction | None:
+    """The compression fraction of the loading branch in ``n_bins`` equal pressure bins
+    from 0 to ``top_mpa`` (default: the ramp's own top; an ensemble's realisations share
+    the bins of their nominal top)."""
+    up = curve.loading
+    p_up = curve.pressure_mpa[up]
+    top = float(p_up.max()) if top_mpa is None else float(top_mpa)
+    edges = np.linspace(0.0, max(top, 1e-12), n_bins + 1)
+    networks = _networks(model, ramp, curve) if networks is None else networks
     try:
         return compression_fraction(p_up, curve.area_strain[up], networks, edges)
     except MultiscaleError:
         return None
+
+
+def _fraction_at(compression: CompressionFraction | None, pressure_mpa: float) -> float:
+    """The compression fraction of the bin holding ``pressure_mpa`` (NaN outside)."""
+    if compression is None:
+        return math.nan
+    edges = compression.bin_edges
+    k = int(np.searchsorted(edges, pressure_mpa, side="right")) - 1
+    if pressure_mpa == edges[-1]:
+        k = len(edges) - 2
+    return float(compression.fraction[k]) if 0 <= k < len(edges) - 1 else math.nan
 
 
 @dataclass(frozen=True)
@@ -271,6 +289,7 @@ class TableRow:
     disk_wall_contacts: int
     ring_rotation_deg: float
     shear_rearrangements: int
+    compression_fraction: float = math.nan
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -292,7 +311,16 @@ class ConfigurationAnalysis:
     force_window_n : (float, float)
     rows : tuple of TableRow
     compression : CompressionFraction or None
+        On the ramp's own bins (0 to its top), as written to its ``compression.csv``.
     trends : ConfigurationTrends
+    estimates : HandEstimates or None
+    realisation : int
+        Its index in the configuration's ensemble.
+    seed : int
+        Its seed (imperfection and random fill).
+    common_compression : CompressionFraction or None
+        On the bins shared by the ensemble (0 to the bulk ramp's ``max_pressure_mpa``),
+        averaged over the realisations in :mod:`multiscale.studies.ensemble`.
     """
 
     name: str
@@ -305,64 +333,73 @@ class ConfigurationAnalysis:
     compression: CompressionFraction | None
     trends: ConfigurationTrends
     estimates: HandEstimates | None = None
+    realisation: int = 0
+    seed: int = 0
+    common_compression: CompressionFraction | None = None
+
+    @property
+    def sheared(self) -> bool:
+        """Whether this realisation was sheared (its rows have G)."""
+        return bool(self.shears)
 
 
-def _row(bc: BulkCurve, sc: ShearCurve, fitted, ramp: Ramp, e: float, bulk: Ramp) -> TableRow:
+def _row(bc: BulkCurve, sc: ShearCurve | None, fitted, ramp: Ramp | None, e: float,
+         bulk: Ramp, pressure_mpa: float, compression: CompressionFraction | None) -> TableRow:
+    """The row of one shear pressure; ``sc`` None for a realisation that is not sheared
+    (its G columns NaN, at the bulk state where its shear would have started)."""
     up = np.flatnonzero(bc.loading)
-    p = sc.start_pressure_mpa
+    if sc is not None:
+        p = sc.start_pressure_mpa
+    else:
+        p = float(bc.pressure_mpa[up[int(np.argmin(np.abs(bc.pressure_mpa[up]
+                                                          - pressure_mpa)))]])
     i = up[int(np.argmin(np.abs(bc.pressure_mpa[up] - p)))]
     b = float(bc.bulk_modulus_mpa[i])
-    fit, window = fitted
+    fit, window = fitted if sc is not None else (None, (math.nan, math.nan))
     if fit is None:
         g, r2, npts = math.nan, math.nan, 0
     else:
         g, r2, npts = fit.modulus, fit.r_squared, fit.n_points
+    rotation = float(sc.ring_rotation_deg[sc.loading][-1]) if sc is not None else math.nan
+    rearrangements = int(np.sum(ramp.column("rearranged")[1:])) if ramp is not None else 0
     return TableRow(pressure_mpa=p, pressure_over_E=p / e, B_mpa=b, B_over_E=b / e, G_mpa=g,
                     G_over_E=g / e, G_over_B=g / b if b else math.nan, G_fit_r2=r2,
                     G_fit_points=npts, G_f_min_n=window[0], G_f_max_n=window[1],
                     disk_wall_contacts=int(bulk.steps[i].n_pw),
-                    ring_rotation_deg=float(sc.ring_rotation_deg[sc.loading][-1]),
-                    shear_rearrangements=int(np.sum(ramp.column("rearranged")[1:])))
+                    ring_rotation_deg=rotation, shear_rearrangements=rearrangements,
+                    compression_fraction=_fraction_at(compression, p))
 
 
-def analyse_configuration(run: ConfigurationRun) -> ConfigurationAnalysis:
-    """Curves, G fits, one table row per shear pressure, compression fraction and trends."""
+def analyse_configuration(run: RealisationRun) -> ConfigurationAnalysis:
+    """Curves, G fits, one table row per shear pressure, compression fraction and trends
+    of one realisation (a realisation that is not sheared: its bulk columns only)."""
     model = run.model
     e = model.stiffness.youngs_modulus_mpa
     window = run.spec.shear.force_window_n
+    pressures = run.spec.shear.pressures_mpa
     bc = bulk_curve(model, run.bulk)
     curves = tuple(shear_curve(model, ramp, p)
-                   for ramp, p in zip(run.shears, run.spec.shear.pressures_mpa, strict=True))
+                   for ramp, p in zip(run.shears, pressures, strict=False))
     fitted = tuple(fit_shear(sc, window) for sc in curves)
     fits = tuple(f for f, _ in fitted)
-    rows = tuple(_row(bc, sc, fit, ramp, e, run.bulk)
-                 for sc, fit, ramp in zip(curves, fitted, run.shears, strict=True))
+    networks = _networks(model, run.bulk, bc)
+    compression = compression_of(model, run.bulk, bc, networks=networks)
+    common = compression_of(model, run.bulk, bc, top_mpa=run.spec.bulk.max_pressure_mpa,
+                            networks=networks)
+    if curves:
+        rows = tuple(_row(bc, sc, fit, ramp, e, run.bulk, p, compression)
+                     for sc, fit, ramp, p in zip(curves, fitted, run.shears, pressures,
+                                                 strict=True))
+    else:
+        rows = tuple(_row(bc, None, None, None, e, run.bulk, p, compression)
+                     for p in pressures)
     fill = model.fill
     trends = configuration_trends(
         run.name, [r.pressure_over_E for r in rows], [r.G_over_E for r in rows],
         [r.B_over_E for r in rows], [r.G_over_B for r in rows], [r.G_fit_r2 for r in rows],
-        single_disk_mm=fill.diameter_mm if fill.kind == "single" else None)
+        single_disk_mm=fill.diameter_mm if fill.kind == "single" else None,
+        sheared=bool(curves))
     estimates = hand_estimates(model.ring, model.stiffness, model.radii_mm, model.disk_cells)
     return ConfigurationAnalysis(run.name, e, bc, curves, fits, tuple(window), rows,
-                                 compression_of(model, run.bulk, bc), trends, estimates)
-
-
-@dataclass(frozen=True, eq=False)
-class StudyAnalysis:
-    """The analyses of every configuration of a study and the verdict on the paper's claims."""
-
-    configurations: tuple[ConfigurationAnalysis, ...]
-    verdict: Verdict
-
-    def table(self) -> dict:
-        """``{"configurations": {name: [row, ...]}, "verdict": [...], "caveats": [...]}``."""
-        return {"configurations": {c.name: [r.to_dict() for r in c.rows]
-                                   for c in self.configurations},
-                "verdict": [claim.line() for claim in self.verdict.claims],
-                "caveats": list(self.verdict.caveats)}
-
-
-def analyse_study(configurations: Sequence[ConfigurationAnalysis]) -> StudyAnalysis:
-    """The study's analysis from those of its configurations."""
-    confs = tuple(configurations)
-    return StudyAnalysis(confs, verdict([c.trends for c in confs]))
+                                 compression, trends, estimates, run.realisation, run.seed,
+                                 common)

@@ -1,13 +1,17 @@
 """The files of a study: CSV per curve, VTU states, PNG figures and ``summary.md``.
 
-Per configuration (under ``OUT/<configuration>/``, written as soon as it is
-analysed, :func:`write_configuration`): ``bulk.csv``, ``shear_<P>.csv``,
-``compression.csv``, ``table.csv``, ``table.json`` and the VTU states
+Per realisation (under ``OUT/<configuration>/r<k>/``, written by the task that ran it,
+:func:`write_configuration`): ``bulk.csv``, ``shear_<P>.csv``, ``compression.csv``,
+``table.csv``, ``table.json`` (with its realisation and seed) and the VTU states
 ``start.vtu``, ``bulk_max_load.vtu`` and ``shear_<P>_max_force.vtu``, and every ramp
-as a ParaView time series (``bulk.pvd``, ``shear_<P>.pvd``, one VTU per load step). For
-the study
+as a ParaView time series (``bulk.pvd``, ``shear_<P>.pvd``, one VTU per load step);
+the shear files only for the sheared realisations. Per configuration (under
+``OUT/<configuration>/``, when its last realisation is in, :func:`write_ensemble`): the
+ensemble's ``table.csv`` and ``table.json`` (mean, standard deviation and count per
+shear pressure, the seeds) and ``compression.csv`` (per pressure bin). For the study
 (:func:`write_study`): the figures of ``[output] figures`` (``bulk.png``,
-``shear.png``, ``g_over_b.png``) and ``summary.md``.
+``shear.png``, ``single_disk.png``, ``g_over_b.png``), ``table.csv`` and ``table.json``
+of every configuration's ensemble, and ``summary.md``.
 """
 
 from __future__ import annotations
@@ -17,7 +21,12 @@ from pathlib import Path
 
 import numpy as np
 
-from multiscale.figures.study import bulk_figure, g_over_b_figure, shear_figure
+from multiscale.figures.study import (
+    bulk_figure,
+    g_over_b_figure,
+    shear_figure,
+    single_disk_figure,
+)
 from multiscale.io._atomic import write_atomic
 from multiscale.io.csv import write_csv, write_csv_rows
 from multiscale.io.json import write_json_atomic
@@ -28,17 +37,19 @@ from multiscale.studies.analysis import (
     BulkCurve,
     ConfigurationAnalysis,
     ShearCurve,
-    StudyAnalysis,
 )
-from multiscale.studies.runner import ConfigurationRun
+from multiscale.studies.ensemble import EnsembleAnalysis, StudyAnalysis
+from multiscale.studies.runner import RealisationRun
 from multiscale.studies.trends import NEARLY_CONSTANT_SPREAD, POOR_FIT_R2
 
-__all__ = ["FIGURE_WRITERS", "summary_text", "write_configuration", "write_study"]
+__all__ = ["FIGURE_WRITERS", "summary_text", "write_configuration", "write_ensemble",
+           "write_study"]
 
 log = logging.getLogger(__name__)
 
 #: The figure writers by name (``[output] figures``).
-FIGURE_WRITERS = {"bulk": bulk_figure, "shear": shear_figure, "g_over_b": g_over_b_figure}
+FIGURE_WRITERS = {"bulk": bulk_figure, "shear": shear_figure,
+                  "single_disk": single_disk_figure, "g_over_b": g_over_b_figure}
 
 
 def _bulk_columns(bc: BulkCurve, e: float) -> dict:
@@ -57,8 +68,9 @@ def _shear_columns(sc: ShearCurve) -> dict:
             "dissipated_nmm": sc.dissipated_nmm}
 
 
-def write_configuration(run: ConfigurationRun, analysis: ConfigurationAnalysis) -> list[Path]:
-    """The CSV, JSON and VTU files of one configuration; returns their paths."""
+def write_configuration(run: RealisationRun, analysis: ConfigurationAnalysis) -> list[Path]:
+    """The CSV, JSON and VTU files of one realisation (in ``run.directory``); returns their
+    paths."""
     d, model, e = run.directory, run.model, analysis.youngs_modulus_mpa
     files = [write_csv(d / "bulk.csv", _bulk_columns(analysis.bulk, e))]
     for sc, ramp in zip(analysis.shears, run.shears, strict=True):
@@ -86,9 +98,37 @@ def write_configuration(run: ConfigurationRun, analysis: ConfigurationAnalysis) 
     rows = [r.to_dict() for r in analysis.rows]
     files.append(write_csv_rows(d / "table.csv", rows))
     files.append(write_json_atomic(d / "table.json", {
-        "name": run.name, "rows": rows, "model": model.describe(), "seed": run.seed,
+        "name": run.name, "realisation": run.realisation, "sheared": run.sheared,
+        "rows": rows, "model": model.describe(), "seed": run.seed,
         "as_built": run.as_built,
         "caveats": list(analysis.trends.caveats)}))
+    return files
+
+
+def _compression_columns(ensemble: EnsembleAnalysis) -> dict:
+    c = ensemble.compression
+    return {"p_min_mpa": c.bin_edges[:-1], "p_max_mpa": c.bin_edges[1:],
+            "compression_fraction": c.fraction, "compression_fraction_std":
+            ensemble.compression_std, "gamma_c": c.gamma_c, "gamma_r": c.gamma_r,
+            "rearrangements": c.n_events, "steps": c.n_steps,
+            "realisations": [c.n_ramps] * len(c.fraction)}
+
+
+def write_ensemble(directory: Path, ensemble: EnsembleAnalysis) -> list[Path]:
+    """The ensemble's ``table.csv``, ``table.json`` and ``compression.csv`` of one
+    configuration (in ``directory``); returns their paths."""
+    d = Path(directory)
+    rows = [r.to_dict() for r in ensemble.rows]
+    files = [write_csv_rows(d / "table.csv", rows)]
+    if ensemble.compression is not None:
+        files.append(write_csv(d / "compression.csv", _compression_columns(ensemble)))
+    files.append(write_json_atomic(d / "table.json", {
+        "name": ensemble.name, "realisations": {"bulk": ensemble.n_bulk,
+                                                "shear": ensemble.n_shear},
+        "seeds": list(ensemble.seeds), "rows": rows,
+        "compression": None if ensemble.compression is None else
+        ensemble.compression.to_dict(),
+        "caveats": list(ensemble.trends.caveats)}))
     return files
 
 
@@ -96,10 +136,46 @@ def _g(value: float, fmt: str = ".3g") -> str:
     return f"{value:{fmt}}" if np.isfinite(value) else "n/a"
 
 
+def _cell(row, name: str, ensemble: bool, fmt: str = ".3g") -> str:
+    """A table cell: the mean, with ``± std`` in an ensemble."""
+    value = row[name]
+    if not ensemble or not np.isfinite(value.std):
+        return _g(value.mean, fmt)
+    return f"{_g(value.mean, fmt)} ± {_g(value.std, '.2g')}"
+
+
+def _table_lines(confs, ensemble: bool) -> list[str]:
+    """The table of the moduli per configuration and pressure (means ± standard deviations
+    in an ensemble, with the realisations counted)."""
+    header = ("| configuration | P (MPa) | P/E | B/E | G/E | G/B | R^2 of G | "
+              "G fitted over F (N) |")
+    if ensemble:
+        header += " realisations (B, G) |"
+    lines = [header, "|---|---|---|---|---|---|---|---|" + ("---|" if ensemble else "")]
+    for c in confs:
+        for r in c.rows:
+            line = (f"| {c.name} | {r.mean('pressure_mpa'):g} | "
+                    f"{r.mean('pressure_over_E'):.3g} | {_cell(r, 'B_over_E', ensemble)} | "
+                    f"{_cell(r, 'G_over_E', ensemble)} | {_cell(r, 'G_over_B', ensemble)} | "
+                    f"{_g(r.mean('G_fit_r2'), '.2f')} | {r.mean('G_f_min_n'):.3g}-"
+                    f"{r.mean('G_f_max_n'):.3g} |")
+            if ensemble:
+                line += f" {r['B_over_E'].n}, {r['G_over_E'].n} |"
+            lines.append(line)
+    return lines
+
+
 def summary_text(title: str, seconds: float, reused: int, n_ramps: int,
                  analysis: StudyAnalysis, figures: tuple[str, ...]) -> str:
-    """The text of ``summary.md``."""
+    """The text of ``summary.md``.
+
+    With one realisation per configuration its tables and verdict are those of before
+    the ensembles, word for word; with more, every modulus is the ensemble's mean ± its
+    standard deviation and the verdict counts the realisations. The realisations and
+    their seeds close it.
+    """
     confs = analysis.configurations
+    ensemble = any(c.n_bulk > 1 for c in confs)
     reuse = f"; {reused} of {n_ramps} ramps read back from an earlier run" if reused else ""
     lines = [f"# {title}", "",
              f"Computed in {seconds:.1f} s{reuse}. Pressures and moduli over the particles' "
@@ -108,45 +184,66 @@ def summary_text(title: str, seconds: float, reused: int, n_ramps: int,
              "cavity's affine shear strain (signed along the imposed shear; for a circular "
              "start the paper's (a - b)/(sqrt 2 r)) between the force window's limits, or, "
              "where the reaction never reaches the window, the small-strain slope up to half "
-             "the largest reaction (last column).", "",
-             "| configuration | P (MPa) | P/E | B/E | G/E | G/B | R^2 of G | G fitted over F (N) |",
-             "|---|---|---|---|---|---|---|---|"]
-    for c in confs:
-        for r in c.rows:
-            lines.append(f"| {c.name} | {r.pressure_mpa:g} | {r.pressure_over_E:.3g} | "
-                         f"{_g(r.B_over_E)} | {_g(r.G_over_E)} | {_g(r.G_over_B)} | "
-                         f"{_g(r.G_fit_r2, '.2f')} | {r.G_f_min_n:.3g}-{r.G_f_max_n:.3g} |")
+             "the largest reaction (last column)."
+             + (" Each configuration is an ensemble of as-built realisations (each its own "
+                "seeded imperfection and random fill): every modulus is the mean ± the "
+                "sample standard deviation over them, B over all of them, G and G/B over "
+                "the sheared ones (the mean of each realisation's G/B); the last column "
+                "counts the values." if ensemble else ""), ""]
+    lines += _table_lines(confs, ensemble)
     lines += ["", "## Trends against P", "",
               "A quantity falls (rises) when it falls (rises) from every pressure to the next; "
               "otherwise it is mixed, and the least-squares slope (per unit of P/E) says where "
-              "it leans. The spread of G is max - min, and that over |mean G|.", "",
+              "it leans. The spread of G is max - min, and that over |mean G|."
+              + (" Trends of the ensemble mean." if ensemble else ""), "",
               "| configuration | G/E vs P/E | B/E vs P/E | G/B vs P/E | G/E spread "
               "(max - min; over abs(mean)) |", "|---|---|---|---|---|"]
     for c in confs:
-        t = c.trends
+        t = c.trends.mean
         lines.append(f"| {c.name} | {t.g.describe()} | {t.b.describe()} | "
                      f"{t.g_over_b.describe()} | {_g(t.g.spread)}; "
                      f"{_g(t.g.relative_spread)} |")
     lines += ["", "## Verdict on the paper's four trends", "",
               "Paper: G falls with P, B mostly rises, G/B falls for every configuration, G "
               f"nearly constant for the 45 mm single disk ((max - min)/|mean| < "
-              f"{NEARLY_CONSTANT_SPREAD:g}).", ""]
+              f"{NEARLY_CONSTANT_SPREAD:g})."
+              + (" A claim is judged on the ensemble mean of each configuration, and the "
+                 "same test on every realisation says in how many it holds (B over all "
+                 "realisations, G over the sheared ones)." if ensemble else ""), ""]
     lines += [f"- {claim.line()}." for claim in analysis.verdict.claims]
-    g = np.array([r.G_over_E for c in confs for r in c.rows], dtype=float)
-    r2 = np.array([r.G_fit_r2 for c in confs for r in c.rows], dtype=float)
+    rows = [r for c in confs for a in c.sheared for r in a.rows]
+    g = np.array([r.G_over_E for r in rows], dtype=float)
+    r2 = np.array([r.G_fit_r2 for r in rows], dtype=float)
     if np.any(np.isfinite(r2)):
-        lines.append(f"- Quality of the G fits: {int(np.sum(g < 0))} of {len(g)} negative, "
-                     f"{int(np.sum(r2 < POOR_FIT_R2))} with R^2 < {POOR_FIT_R2:g}; median R^2 "
-                     f"{np.nanmedian(r2):.2f} (range {np.nanmin(r2):.2f}-{np.nanmax(r2):.2f}).")
+        over = " (every sheared realisation)" if ensemble else ""
+        lines.append(f"- Quality of the G fits{over}: {int(np.sum(g < 0))} of {len(g)} "
+                     f"negative, {int(np.sum(r2 < POOR_FIT_R2))} with R^2 < {POOR_FIT_R2:g}; "
+                     f"median R^2 {np.nanmedian(r2):.2f} (range {np.nanmin(r2):.2f}-"
+                     f"{np.nanmax(r2):.2f}).")
+    if ensemble:
+        lines += ["", "In the ensemble mean (yes/no) and in k of n realisations:", ""]
+        lines += analysis.verdict.table_lines()
     lines += _estimate_lines(confs)
     caveats = analysis.verdict.caveats
     if caveats:
         lines += ["", "## Caveats", ""] + [f"- {c.removeprefix('caveat: ')}" for c in caveats]
+    lines += ["", "## Realisations", "",
+              "Realisation k of a configuration is the ring as built with seed k (its "
+              "imperfection and its random fill); realisation 0's seed is 1000 x the "
+              "study's seed + the configuration's own, the others derived from those and "
+              "k (`StudySpec.seed_of`). The first ones of each configuration are sheared.",
+              "", "| configuration | realisations | sheared | seeds |", "|---|---|---|---|"]
+    for c in confs:
+        lines.append(f"| {c.name} | {c.n_bulk} | {c.n_shear} | "
+                     f"{', '.join(str(s) for s in c.seeds)} |")
     pngs = ", ".join(f"`{name}.png`" for name in figures) or "none"
-    lines += ["", f"Files: figures {pngs}; per configuration `bulk.csv`, `shear_P.csv`, "
-              "`compression.csv`, `table.csv`, `table.json`, ramps as JSON, VTU states "
-              "(`start.vtu`, `bulk_max_load.vtu`, `shear_P_max_force.vtu`) and every ramp "
-              "as a ParaView time series (`bulk.pvd`, `shear_P.pvd`).", ""]
+    lines += ["", f"Files: figures {pngs}; `table.csv` and `table.json` (every "
+              "configuration's ensemble); per configuration its ensemble's `table.csv`, "
+              "`table.json` and `compression.csv`, and per realisation (`r0/`, `r1/`, ...) "
+              "`bulk.csv`, `shear_P.csv`, `compression.csv`, `table.csv`, `table.json`, "
+              "ramps as JSON, VTU states (`start.vtu`, `bulk_max_load.vtu`, "
+              "`shear_P_max_force.vtu`) and every ramp as a ParaView time series "
+              "(`bulk.pvd`, `shear_P.pvd`).", ""]
     return "\n".join(lines)
 
 
@@ -163,7 +260,8 @@ def _estimate_lines(confs) -> list[str]:
         if c.estimates is None or not c.rows:
             continue
         row = c.rows[0]
-        measured = {k: v for k, v in (("B_over_E", row.B_over_E), ("G_over_E", row.G_over_E))
+        measured = {k: v for k, v in (("B_over_E", row.mean("B_over_E")),
+                                      ("G_over_E", row.mean("G_over_E")))
                     if np.isfinite(v)}
         for e in estimates_table(c.estimates, measured):
             lines.append(f"| {c.name} | {e['name']} | {e['modulus']} | "
@@ -174,8 +272,10 @@ def _estimate_lines(confs) -> list[str]:
         if c.estimates is None or not c.rows:
             continue
         row = c.rows[0]
-        if row.disk_wall_contacts == 0:
-            lines.append(f"- {c.name}: at {row.pressure_mpa:g} MPa no disk touches a wall on "
+        contacts = row.mean("disk_wall_contacts")
+        if contacts == 0:
+            lines.append(f"- {c.name}: at {row.mean('pressure_mpa'):g} MPa no disk touches a "
+                         "wall on "
                          "the bulk ramp, so B is the empty ring's: its estimate is "
                          "hinge_empty (the hinged outer wall flattening between its radial "
                          "walls, with the hoops); the hoops alone miss that the outer "
@@ -183,7 +283,7 @@ def _estimate_lines(confs) -> list[str]:
                          "the disk-path estimates (beam_outer, contacts_series, "
                          "ring_estimate) assume disks that carry the load.")
         else:
-            lines.append(f"- {c.name}: {row.disk_wall_contacts} disk-wall contacts carry "
+            lines.append(f"- {c.name}: {contacts:g} disk-wall contacts carry "
                          "the load at the lowest pressure: ring_estimate (the disk path in "
                          "parallel with the empty ring) is the estimate; a single path "
                          "(hoops, one beam, the contact chain) bounds it.")
@@ -194,12 +294,25 @@ def _estimate_lines(confs) -> list[str]:
     return lines
 
 
+def drawn_figures(analysis: StudyAnalysis, figures: tuple[str, ...]) -> tuple[str, ...]:
+    """The figures of ``figures`` that the study has something for (``single_disk``: only
+    with a configuration of one disk per cell)."""
+    singles = any(c.single_disk_mm is not None for c in analysis.configurations)
+    return tuple(f for f in figures if f != "single_disk" or singles)
+
+
 def write_study(out: Path, title: str, seconds: float, reused: int, n_ramps: int,
                 analysis: StudyAnalysis, figures: tuple[str, ...]) -> list[Path]:
-    """The figures named in ``figures`` and ``summary.md`` under ``out``."""
+    """The figures named in ``figures``, the ensemble table of every configuration
+    (``table.csv``, ``table.json``) and ``summary.md`` under ``out``."""
     out = Path(out)
+    figures = drawn_figures(analysis, figures)
     files = [FIGURE_WRITERS[name](analysis.configurations, out / f"{name}.png")
              for name in figures]
+    rows = [{"configuration": c.name, **r.to_dict()} for c in analysis.configurations
+            for r in c.rows]
+    files.append(write_csv_rows(out / "table.csv", rows))
+    files.append(write_json_atomic(out / "table.json", analysis.table()))
     text = summary_text(title, seconds, reused, n_ramps, analysis, figures)
     files.append(write_atomic(out / "summary.md", lambda fh: fh.write(text)))
     log.info("wrote %d files under %s", len(files), out)

@@ -1,17 +1,27 @@
-"""Running a study: the ramps of every configuration, saved as they come, reused when unchanged.
+"""Running a study: the ramps of every realisation, saved as they come, reused when unchanged.
 
-For each configuration of a :class:`~multiscale.studies.spec.StudySpec` the runner
-builds the ring model as built (its seeded imperfection, :meth:`StudySpec.as_built`),
-runs the bulk ramp from its stress-free state, and one displacement-controlled shear
-ramp per pressure from the bulk ramp's state nearest that pressure on the loading
-branch, under that state's own load (the cord's tension: one load path,
-:func:`multiscale.ring.ramp.shear_by_displacement`). Every ramp is written to
-``OUT/<configuration>/bulk.json`` or ``shear_<P>.json`` (atomically) as soon as it
-is done, with a key of everything it depends on; a later run with the same settings
-reads it back instead of computing it again.
+A configuration of a :class:`~multiscale.studies.spec.StudySpec` is an ensemble of
+as-built realisations (``realisations = { bulk = 10, shear = 5 }``). Realisation ``k``
+is the ring model built with its own seed (:meth:`StudySpec.seed_of`: its
+imperfection, and its random fill); the runner runs its bulk ramp from its
+stress-free state and, for the first ``shear`` realisations, one
+displacement-controlled shear ramp per pressure from its own bulk ramp's state
+nearest that pressure on the loading branch, under that state's own load (the
+cord's tension: one load path, :func:`multiscale.ring.ramp.shear_by_displacement`).
+Every ramp is written to ``OUT/<configuration>/r<k>/bulk.json`` or
+``shear_<P>.json`` (atomically) as soon as it is done, with a key of everything it
+depends on (its seed included) and the realisation and seed recorded; a later run
+with the same settings reads it back instead of computing it again (realisation 0
+also reads a ramp of the layout before the ensembles, ``OUT/<configuration>/bulk.json``).
 
-All models are built before the first ramp, so a fill that cannot be built (a
-missing packing file, a disk too large for the cell) fails before any work.
+One realisation (its bulk ramp and its shear ramps) is one task of
+:mod:`multiscale.parallel`: :func:`run_realisation` builds its model from the spec
+(:func:`build_model`, the one place the study builds a ring model), so tasks are
+small to send and need nothing but the spec.
+
+The model of realisation 0 of every configuration is built before the first ramp
+(:func:`build_models`), so a fill that cannot be built (a missing packing file, a disk
+too large for the cell) fails before any work.
 """
 
 from __future__ import annotations
@@ -20,7 +30,6 @@ import dataclasses
 import hashlib
 import json
 import logging
-from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -30,9 +39,10 @@ from multiscale.errors import MultiscaleError
 from multiscale.io.json import write_json_atomic
 from multiscale.ring import Fill, Ramp, RingModel, quasi_static
 from multiscale.ring.ramp import shear_by_displacement
-from multiscale.studies.spec import ConfigurationSpec, StudySpec
+from multiscale.studies.spec import ConfigurationSpec, StudySpec, realisation_load_steps
 
-__all__ = ["ConfigurationRun", "build_models", "rough_duration_s", "run", "run_configuration"]
+__all__ = ["RealisationRun", "build_model", "build_models", "realisation_directory",
+           "rough_duration_s", "run_realisation"]
 
 log = logging.getLogger(__name__)
 
@@ -47,20 +57,23 @@ SECONDS_PER_STEP = (0.25, 3.0)
 
 
 @dataclass(frozen=True, eq=False)
-class ConfigurationRun:
-    """The ramps of one configuration.
+class RealisationRun:
+    """The ramps of one realisation of a configuration.
 
     Attributes
     ----------
     spec : ConfigurationSpec
     model : RingModel
+    realisation : int
+        Its index k in the configuration's ensemble (0, 1, ...).
     seed : int
         The seed of its imperfections and random fill (:meth:`StudySpec.seed_of`).
     bulk : Ramp
     shears : tuple of Ramp
-        One per shear pressure, in the spec's order.
+        One per shear pressure, in the spec's order; empty for a realisation that is not
+        sheared (k >= ``realisations.shear``).
     directory : Path
-        Where its files are written.
+        Where its files are written (``OUT/<configuration>/r<k>``).
     reused : int
         Ramps read back from an earlier run.
     as_built : dict
@@ -70,6 +83,7 @@ class ConfigurationRun:
 
     spec: ConfigurationSpec
     model: RingModel
+    realisation: int
     seed: int
     bulk: Ramp
     shears: tuple[Ramp, ...]
@@ -81,6 +95,10 @@ class ConfigurationRun:
     def name(self) -> str:
         return self.spec.name
 
+    @property
+    def sheared(self) -> bool:
+        return bool(self.shears)
+
 
 def rough_duration_s(spec: StudySpec) -> tuple[float, float]:
     """A rough range of the wall-clock time of ``spec`` if no ramp is reused, seconds."""
@@ -88,45 +106,58 @@ def rough_duration_s(spec: StudySpec) -> tuple[float, float]:
     return n * SECONDS_PER_STEP[0], n * SECONDS_PER_STEP[1]
 
 
+def build_model(spec: StudySpec, conf: ConfigurationSpec, realisation: int = 0) -> RingModel:
+    """The ring model of realisation ``realisation`` of ``conf``: the one place a study
+    builds a model (its fill and imperfection seeded by :meth:`StudySpec.seed_of`)."""
+    seed = spec.seed_of(conf, realisation)
+    try:
+        return RingModel.build(spec.ring, Fill.parse(conf.fill, seed=seed), spec.stiffness,
+                               as_built=spec.as_built(conf, realisation))
+    except MultiscaleError as exc:
+        raise type(exc)(f"{spec.source} configuration {conf.name!r} "
+                        f"(fill = {conf.fill!r}): {exc}") from None
+
+
 def build_models(spec: StudySpec) -> tuple[RingModel, ...]:
-    """The ring model of every configuration, in the spec's order.
+    """The model of realisation 0 of every configuration, in the spec's order.
 
     Fills that are quick to build (packings, single disks) are built first, so that
     a bad one fails before the random fills are jammed.
     """
-    fills = [Fill.parse(c.fill, seed=spec.seed_of(c)) for c in spec.configurations]
-    order = sorted(range(len(fills)), key=lambda i: fills[i].kind == "random")
-    models: dict[int, RingModel] = {}
-    for i in order:
-        conf = spec.configurations[i]
-        try:
-            models[i] = RingModel.build(spec.ring, fills[i], spec.stiffness,
-                                        as_built=spec.as_built(conf))
-        except MultiscaleError as exc:
-            raise type(exc)(f"{spec.source} configuration {conf.name!r} "
-                            f"(fill = {conf.fill!r}): {exc}") from None
-    return tuple(models[i] for i in range(len(fills)))
+    confs = spec.configurations
+    order = sorted(range(len(confs)), key=lambda i: Fill.parse(confs[i].fill).kind == "random")
+    models = {i: build_model(spec, confs[i]) for i in order}
+    return tuple(models[i] for i in range(len(confs)))
+
+
+def realisation_directory(out, conf: ConfigurationSpec, realisation: int) -> Path:
+    """``OUT/<configuration>/r<k>``: the files of one realisation."""
+    return Path(out) / conf.directory / f"r{realisation}"
 
 
 def _key(*parts) -> str:
     return hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
-def _cached_ramp(path: Path, key: str) -> Ramp | None:
-    if not path.exists():
-        return None
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-        if data.get("study_key") == key:
-            return Ramp.from_dict(data)
-    except (OSError, ValueError, KeyError, TypeError, MultiscaleError):
-        log.warning("%s cannot be read back; computing the ramp again", path)
+def _cached_ramp(paths, key: str) -> Ramp | None:
+    """The first of ``paths`` that holds a ramp of ``key``, or None."""
+    for path in paths:
+        if not path.exists():
+            continue
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+            if data.get("study_key") == key:
+                return Ramp.from_dict(data)
+        except (OSError, ValueError, KeyError, TypeError, MultiscaleError):
+            log.warning("%s cannot be read back; computing the ramp again", path)
     return None
 
 
-def _save_ramp(path: Path, ramp: Ramp, key: str) -> None:
+def _save_ramp(path: Path, ramp: Ramp, key: str, realisation: int, seed: int) -> None:
     data = ramp.to_dict()
     data["study_key"] = key
+    data["realisation"] = realisation
+    data["seed"] = seed
     write_json_atomic(path, data)
 
 
@@ -137,15 +168,24 @@ def bulk_state_at(bulk: Ramp, pressure: float) -> int:
     return int(np.argmin(np.abs(p[: top + 1] - pressure)))
 
 
-def run_configuration(spec: StudySpec, conf: ConfigurationSpec, model: RingModel, out: Path,
-                      progress: bool = False, on_ramp=None) -> ConfigurationRun:
-    """Run (or read back) the bulk ramp and the shear ramps of ``conf``.
+def run_realisation(spec: StudySpec, index: int, realisation: int, out,
+                    model: RingModel | None = None, progress: bool = False,
+                    on_ramp=None) -> RealisationRun:
+    """Run (or read back) the bulk ramp and, if it is sheared, the shear ramps of
+    realisation ``realisation`` of configuration ``spec.configurations[index]``.
 
-    ``on_ramp(n_steps: int)`` is called after every ramp with its number of load steps
-    (those of :meth:`StudySpec.n_load_steps`), for a progress bar.
+    A task of :mod:`multiscale.parallel` (module-level, its arguments picklable): the
+    model is built here from the spec unless given (``model``, that of realisation 0
+    built beforehand). ``on_ramp(n_steps: int)`` is called after every ramp with its
+    number of load steps (those of :meth:`StudySpec.n_load_steps`), for a progress bar.
     """
-    seed = spec.seed_of(conf)
-    directory = Path(out) / conf.directory
+    conf = spec.configurations[index]
+    seed = spec.seed_of(conf, realisation)
+    if model is None:
+        model = build_model(spec, conf, realisation)
+    directory = realisation_directory(out, conf, realisation)
+    # realisation 0 also reads the layout of before the ensembles (same keys)
+    legacy = Path(out) / conf.directory if realisation == 0 else None
     tol = spec.force_tolerance_n
     stiffness = {k: v for k, v in model.stiffness.to_dict().items() if k != "source"}
     base = [spec.ring.parameters(), stiffness, model.fill.to_dict(),
@@ -160,61 +200,53 @@ def run_configuration(spec: StudySpec, conf: ConfigurationSpec, model: RingModel
         if on_ramp is not None:
             on_ramp(n_steps)
 
+    def candidates(name: str) -> list[Path]:
+        return [directory / name] + ([legacy / name] if legacy is not None else [])
+
+    label = f"{conf.name} r{realisation}"
     bulk_key = _key(base, bulk_settings)
-    bulk = _cached_ramp(directory / "bulk.json", bulk_key)
+    bulk = _cached_ramp(candidates("bulk.json"), bulk_key)
     bulk_reused = bulk is not None
     if bulk is None:
-        log.info("%s: bulk ramp, %d steps", conf.name, conf.bulk.n_states)
+        log.info("%s: bulk ramp, %d steps", label, conf.bulk.n_states)
         bulk = quasi_static(model, conf.bulk.loads(spec.ring, conf.shear.pressures_mpa),
                             model.initial_state(),
                             kind="bulk",
-                            force_tolerance_n=tol, progress=progress, label=conf.name,
+                            force_tolerance_n=tol, progress=progress, label=label,
                             stability=conf.bulk.stability)
-        _save_ramp(directory / "bulk.json", bulk, bulk_key)
+        _save_ramp(directory / "bulk.json", bulk, bulk_key, realisation, seed)
     done(bulk_reused, conf.bulk.n_states)
     shears = []
-    for p in conf.shear.pressures_mpa:
+    sheared = realisation < conf.realisations.shear
+    for p in conf.shear.pressures_mpa if sheared else ():
         key = _key(base, bulk_settings, shear_settings, p)
-        path = directory / f"shear_{p:g}.json"
-        ramp = _cached_ramp(path, key)
+        name = f"shear_{p:g}.json"
+        ramp = _cached_ramp(candidates(name), key)
         ramp_reused = ramp is not None
         if ramp is None:
             i = bulk_state_at(bulk, p)
             base_load = replace(bulk.steps[i].load, shear_force_n=0.0)
-            log.info("%s: shear ramp from bulk step %d (P = %.4g MPa)", conf.name, i,
+            log.info("%s: shear ramp from bulk step %d (P = %.4g MPa)", label, i,
                      bulk.steps[i].pressure_equivalent_mpa)
             ramp = shear_by_displacement(
                 model, bulk.states[i], base_load, conf.shear.max_force_n, conf.shear.steps,
                 unload=conf.shear.unload, force_tolerance_n=tol, progress=progress,
-                label=f"{conf.name} P={p:g}", stability=conf.shear.stability)
-            _save_ramp(path, ramp, key)
+                label=f"{label} P={p:g}", stability=conf.shear.stability)
+            _save_ramp(directory / name, ramp, key, realisation, seed)
         done(ramp_reused, conf.shear.n_states + 1)
         shears.append(ramp)
-    return ConfigurationRun(conf, model, seed, bulk, tuple(shears), directory, reused,
-                            model.as_built.to_dict())
+    return RealisationRun(conf, model, realisation, seed, bulk, tuple(shears), directory,
+                          reused, model.as_built.to_dict())
 
 
-def run(spec: StudySpec, out, progress: bool = False) -> Iterator[ConfigurationRun]:
-    """Run every configuration of ``spec`` under ``out``, yielding each when it is done.
+def task_order(spec: StudySpec) -> list[tuple[int, int]]:
+    """``(configuration index, realisation)`` of every task, the longest first.
 
-    With ``progress`` a tqdm bar counts the load steps of the whole study (with its ETA),
-    and one bar below it those of the running ramp.
+    The longest-first order shortens the wall time on several workers (the last task
+    to start is a short one); the results never depend on it, they are put back in
+    the spec's order and realisation order by their index.
     """
-    out = Path(out)
-    models = build_models(spec)
-    out.mkdir(parents=True, exist_ok=True)
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=spec.n_load_steps(), desc=spec.title[:40], unit="step")
-    try:
-        for conf, model in zip(spec.configurations, models, strict=True):
-            log.info("study %s: configuration %s", spec.title, conf.name)
-            if bar is not None:
-                bar.set_postfix_str(conf.name)
-            yield run_configuration(spec, conf, model, out, progress,
-                                    on_ramp=None if bar is None else bar.update)
-    finally:
-        if bar is not None:
-            bar.close()
+    tasks = [(i, k) for i, c in enumerate(spec.configurations)
+             for k in range(c.realisations.bulk)]
+    return sorted(tasks, key=lambda t: -realisation_load_steps(spec.configurations[t[0]],
+                                                               t[1]))

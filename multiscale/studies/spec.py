@@ -9,6 +9,7 @@ place they are written)::
     title = "G/B vs P"
     figure = "Fig. 6"                 # free text: what the study reproduces
     seed = 1                          # master seed: imperfections and random fills
+    realisations = { bulk = 10, shear = 5 }   # as-built realisations per configuration
     imperfection_mm = 0.3             # RMS imperfection of the ring as built (seeded)
     segment_length_mm = 10.0          # beam segments of the walls ("none": hinged bars)
     disk_clearance_mm = 0.3           # disks printed smaller by this
@@ -23,6 +24,7 @@ place they are written)::
     fill = "studies/packings/N7/packings.json:0"   # or "disk:44.5", "random:25", "empty"
     seed = 0                          # added to 1000 * the master seed
     shear = { unload = false }        # optional: this configuration's own settings
+    realisations = { bulk = 5, shear = 2 }   # (bulk, shear and realisations)
     [bulk]                            # BulkSpec
     load = "cord"
     max_pressure_mpa = 0.07
@@ -31,19 +33,20 @@ place they are written)::
     pressures_mpa = [0.005, 0.01, 0.02, 0.04, 0.06]
     force_window_n = [2.0, 10.0]
     [output]
-    figures = ["bulk", "shear", "g_over_b"]
+    figures = ["bulk", "shear", "single_disk", "g_over_b"]
 
 :func:`read_study` checks every value before anything runs (well under a second):
 types, signs, non-empty lists, unknown and missing keys, force windows that are
 reversed or hold fewer than two loading steps, shear pressures above the bulk
-ramp, unknown figure names, and configuration names that are repeated or share a
-directory on disk. Errors are :class:`multiscale.errors.ConfigError` naming the
-file, the key and the fix.
+ramp, more shear than bulk realisations, unknown figure names, and configuration
+names that are repeated or share a directory on disk. Errors are
+:class:`multiscale.errors.ConfigError` naming the file, the key and the fix.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
@@ -61,14 +64,17 @@ __all__ = [
     "BulkSpec",
     "ConfigurationSpec",
     "OutputSpec",
+    "RealisationsSpec",
     "ShearSpec",
     "StudySpec",
     "default_study",
     "read_study",
 ]
 
-#: The figures a study can write (``[output] figures``), in the order written.
-FIGURES = ("bulk", "shear", "g_over_b")
+#: The figures a study can write (``[output] figures``), in the order written: the paper's
+#: Figs. 3 (bulk), 4 (shear), 5 (one disk per cell: drawn when the study has such
+#: configurations) and 6 (G/B).
+FIGURES = ("bulk", "shear", "single_disk", "g_over_b")
 #: Kinds of bulk load.
 LOADS = ("cord", "pressure")
 
@@ -207,6 +213,40 @@ class ShearSpec:
 
 
 @dataclass(frozen=True)
+class RealisationsSpec:
+    """How many as-built realisations of a configuration are run (the paper: 10 bulk
+    experiments, 5 shear experiments).
+
+    Realisation ``k`` is the ring built with its own seed
+    (:meth:`StudySpec.seed_of`); every realisation gets a bulk ramp, and the first
+    ``shear`` of them are also sheared, each from its own bulk ramp.
+
+    Attributes
+    ----------
+    bulk : int
+        Realisations with a bulk ramp (>= 1).
+    shear : int
+        Realisations also sheared (1 <= shear <= bulk; default: 5, or all of them when
+        there are fewer).
+    """
+
+    bulk: int = 10
+    shear: int | None = None
+
+    def __post_init__(self):
+        _set(self, "bulk", integer("bulk", self.bulk, 1, 10))
+        if self.shear is None:
+            _set(self, "shear", min(5, self.bulk))
+        _set(self, "shear", integer("shear", self.shear, 1, 5))
+        if self.shear > self.bulk:
+            raise ParameterError(
+                f"realisations = {{ bulk = {self.bulk}, shear = {self.shear} }}: the shear "
+                "realisations are the first ones of the bulk set, each sheared from its own "
+                f"bulk ramp; give shear <= bulk, e.g. realisations = {{ bulk = "
+                f"{self.shear}, shear = {self.shear} }}")
+
+
+@dataclass(frozen=True)
 class OutputSpec:
     """What a study writes besides its CSV, VTU and ``summary.md``: the figures (PNG)."""
 
@@ -237,6 +277,7 @@ class ConfigurationSpec:
     seed : int
         Added to 1000 x the study's seed (:meth:`StudySpec.seed_of`).
     bulk, shear : BulkSpec, ShearSpec
+    realisations : RealisationsSpec
     """
 
     name: str
@@ -244,6 +285,7 @@ class ConfigurationSpec:
     seed: int = 0
     bulk: BulkSpec = BulkSpec()
     shear: ShearSpec = ShearSpec()
+    realisations: RealisationsSpec = RealisationsSpec()
 
     def __post_init__(self):
         _set(self, "name", text("name", self.name, "7 particles"))
@@ -306,6 +348,8 @@ class StudySpec:
         resolved for each configuration's fill when its model is built.
     bulk, shear : BulkSpec, ShearSpec
         The study's settings (each configuration holds its own, resolved).
+    realisations : RealisationsSpec
+        The study's ensemble sizes (each configuration holds its own, resolved).
     output : OutputSpec
     """
 
@@ -324,6 +368,7 @@ class StudySpec:
     stiffness: StiffnessChoice = StiffnessChoice()
     bulk: BulkSpec = BulkSpec()
     shear: ShearSpec = ShearSpec()
+    realisations: RealisationsSpec = RealisationsSpec()
     output: OutputSpec = OutputSpec()
 
     def __post_init__(self):
@@ -376,9 +421,13 @@ class StudySpec:
                               "[[configuration]] with name = 'one 45 mm disk' and "
                               "fill = 'disk:45'")
         values = {k: v for k, v in data.items()
-                  if k not in ("configuration", "ring", "stiffness", "bulk", "shear", "output")}
+                  if k not in ("configuration", "ring", "stiffness", "bulk", "shear", "output",
+                               "realisations")}
         bulk_table = _table(data.get("bulk", {}), f"{source} [bulk]")
         shear_table = _table(data.get("shear", {}), f"{source} [shear]")
+        realisations_table = _table(data.get("realisations", {}), f"{source} realisations")
+        values["realisations"] = dataclass_from_mapping(RealisationsSpec, realisations_table,
+                                                        f"{source} realisations")
         values["bulk"] = dataclass_from_mapping(BulkSpec, bulk_table, f"{source} [bulk]")
         values["shear"] = dataclass_from_mapping(ShearSpec, shear_table, f"{source} [shear]")
         values["output"] = dataclass_from_mapping(
@@ -391,28 +440,57 @@ class StudySpec:
             raise ConfigError(f"{source}: configuration must be an array of tables: write "
                               "each as [[configuration]] (double brackets)")
         values["configurations"] = tuple(
-            _configuration(c, i, source, bulk_table, shear_table) for i, c in enumerate(confs))
+            _configuration(c, i, source, bulk_table, shear_table, realisations_table)
+            for i, c in enumerate(confs))
         values.setdefault("title", source)
         return _build(cls, {**values, "source": source}, source)
 
     # --------------------------------------------------------------- sizes
-    def seed_of(self, conf: ConfigurationSpec) -> int:
-        """The seed of ``conf``'s imperfections and random fill: 1000 x seed + its own."""
-        return self.seed * 1000 + conf.seed
+    def seed_of(self, conf: ConfigurationSpec, realisation: int = 0) -> int:
+        """The seed of realisation ``realisation`` of ``conf`` (its imperfections and
+        random fill).
 
-    def as_built(self, conf: ConfigurationSpec) -> AsBuilt:
-        """How ``conf``'s ring is built: the study's beams and clearance, its own seed."""
-        return AsBuilt(self.segment_length_mm, self.imperfection_mm, self.seed_of(conf),
-                       self.disk_clearance_mm, self.wall_contact, self.hinge_hubs)
+        Realisation 0: 1000 x the master seed + the configuration's own (the seed of
+        the single realisation of before the ensembles, so its results are unchanged).
+        Realisation k >= 1: the first 8 bytes of SHA-256 of ``"seed/own/k"`` as an
+        integer below 2^62 (deterministic, the same on every machine and in every
+        worker, and independent of the other realisations).
+        """
+        k = integer("realisation", realisation, 0, 0)
+        if k == 0:
+            return self.seed * 1000 + conf.seed
+        digest = hashlib.sha256(f"{self.seed}/{conf.seed}/{k}".encode()).digest()
+        return int.from_bytes(digest[:8], "big") >> 2
+
+    def seeds_of(self, conf: ConfigurationSpec) -> tuple[int, ...]:
+        """The seeds of every realisation of ``conf``, in order (bulk set)."""
+        return tuple(self.seed_of(conf, k) for k in range(conf.realisations.bulk))
+
+    def as_built(self, conf: ConfigurationSpec, realisation: int = 0) -> AsBuilt:
+        """How realisation ``realisation`` of ``conf`` is built: the study's beams and
+        clearance, the realisation's own seed."""
+        return AsBuilt(self.segment_length_mm, self.imperfection_mm,
+                       self.seed_of(conf, realisation), self.disk_clearance_mm,
+                       self.wall_contact, self.hinge_hubs)
 
     def n_ramps(self) -> int:
-        """Ramps of the study: one bulk ramp and one per shear pressure, per configuration."""
-        return sum(1 + len(c.shear.pressures_mpa) for c in self.configurations)
+        """Ramps of the study: per realisation one bulk ramp, and one per shear pressure
+        for the sheared realisations."""
+        return sum(c.realisations.bulk + c.realisations.shear * len(c.shear.pressures_mpa)
+                   for c in self.configurations)
 
     def n_load_steps(self) -> int:
         """Relaxations of the study (load steps of every ramp, and the pressurisations)."""
-        return sum(c.bulk.n_states + len(c.shear.pressures_mpa) * (c.shear.n_states + 1)
-                   for c in self.configurations)
+        return sum(realisation_load_steps(c, k) for c in self.configurations
+                   for k in range(c.realisations.bulk))
+
+
+def realisation_load_steps(conf: ConfigurationSpec, realisation: int) -> int:
+    """Relaxations of realisation ``realisation`` of ``conf``: its bulk ramp, and its shear
+    ramps (each with its pressurisation) if it is one of the sheared ones."""
+    sheared = realisation < conf.realisations.shear
+    return conf.bulk.n_states + sheared * len(conf.shear.pressures_mpa) * (conf.shear.n_states
+                                                                            + 1)
 
 
 def _known(data: dict, known, where: str, noun: str) -> None:
@@ -436,7 +514,8 @@ def _build(cls, values: dict, where: str):
         raise ConfigError(f"{where}: {exc}") from None
 
 
-def _configuration(data, index: int, source: str, bulk: dict, shear: dict) -> ConfigurationSpec:
+def _configuration(data, index: int, source: str, bulk: dict, shear: dict,
+                   realisations: dict) -> ConfigurationSpec:
     where = f"{source} [[configuration]] {index + 1}"
     data = _table(data, where)
     if isinstance(data.get("name"), str):
@@ -450,6 +529,9 @@ def _configuration(data, index: int, source: str, bulk: dict, shear: dict) -> Co
     own_shear = _table(data.get("shear", {}), f"{where} shear")
     values["bulk"] = dataclass_from_mapping(BulkSpec, bulk | own_bulk, f"{where} bulk")
     values["shear"] = dataclass_from_mapping(ShearSpec, shear | own_shear, f"{where} shear")
+    own_realisations = _table(data.get("realisations", {}), f"{where} realisations")
+    values["realisations"] = dataclass_from_mapping(
+        RealisationsSpec, realisations | own_realisations, f"{where} realisations")
     return _build(ConfigurationSpec, values, where)
 
 
@@ -505,14 +587,23 @@ def default_study(fill: str = "studies/packings/N7/packings.json:0",
     shear pressures) and shear at 5 pressures (loading only: the G fit reads the loading
     branch).
 
-    ``quick``: 10 bulk steps and shear at 2 pressures with 6 steps (for tests).
+    A reduced ensemble (:data:`MAIN_JOB_REALISATIONS`: 2 realisations, both sheared,
+    one task each on 2 workers). ``quick``: one realisation, 10 bulk steps and shear at
+    2 pressures with 6 steps (for tests).
     """
     shear = ShearSpec(pressures_mpa=(0.01, 0.02, 0.03, 0.045, 0.06), unload=False)
     bulk = BulkSpec(steps=30)
+    realisations = MAIN_JOB_REALISATIONS
     if quick:
         bulk = dataclasses.replace(bulk, steps=10)
         shear = dataclasses.replace(shear, pressures_mpa=(0.03, 0.06), steps=6)
+        realisations = RealisationsSpec(1, 1)
     conf = _build(ConfigurationSpec, {"name": "7 particles", "fill": fill, "bulk": bulk,
-                                      "shear": shear}, "--fill")
+                                      "shear": shear, "realisations": realisations}, "--fill")
     return StudySpec(title="7 particles per cell: bulk and shear (the main job)",
-                     configurations=(conf,), source="default study", bulk=bulk, shear=shear)
+                     configurations=(conf,), source="default study", bulk=bulk, shear=shear,
+                     realisations=realisations)
+
+
+#: The main job's ensemble (``multiscale run``): small, so that it stays under 5 minutes.
+MAIN_JOB_REALISATIONS = RealisationsSpec(bulk=2, shear=2)

@@ -1,8 +1,16 @@
 """Trends of the moduli against pressure, and the verdict on the paper's four claims.
 
 One place decides what "G falls with P" means; ``summary.md``, the ``run`` and
-``study`` commands and the README's text all print :meth:`Verdict.lines`, so they
-cannot disagree. The paper (Pashine et al. 2023) claims: G falls with P, B mostly
+``study`` commands and the README's text all print :meth:`Verdict.lines` (and
+:meth:`Verdict.table_lines`) of :func:`verdict`, so they cannot disagree.
+
+A configuration is an ensemble of as-built realisations (:func:`ensemble_trends`):
+a claim is judged on the ensemble mean (the mean over the realisations of each
+modulus at each pressure), and the same test is applied to every realisation on its
+own, so the verdict says whether the claim holds in the mean and in how many
+realisations (B over the bulk realisations, G and G/B over the sheared ones). With
+one realisation the mean is that realisation and the lines are those of before the
+ensembles. The paper (Pashine et al. 2023) claims: G falls with P, B mostly
 rises, G/B falls for every configuration, and G is nearly constant for the 45 mm
 single disk.
 
@@ -22,13 +30,16 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = [
+    "CLAIMS",
     "NEARLY_CONSTANT_SPREAD",
     "POOR_FIT_R2",
     "Claim",
     "ConfigurationTrends",
+    "EnsembleTrends",
     "Trend",
     "Verdict",
     "configuration_trends",
+    "ensemble_trends",
     "trend",
     "verdict",
 ]
@@ -158,14 +169,19 @@ def _at(pressures, mask, values=None, fmt=".2f") -> str:
 
 
 def configuration_trends(name: str, pressure_over_e, g_over_e, b_over_e, g_over_b,
-                         g_fit_r2, single_disk_mm: float | None = None) -> ConfigurationTrends:
-    """Trends of G/E, B/E and G/B against P/E (arrays, one value per shear pressure)."""
+                         g_fit_r2, single_disk_mm: float | None = None,
+                         sheared: bool = True) -> ConfigurationTrends:
+    """Trends of G/E, B/E and G/B against P/E (arrays, one value per shear pressure).
+
+    ``sheared`` False: a realisation with a bulk ramp only (its G is NaN by design, not
+    a missing fit: no caveat about it).
+    """
     p = np.asarray(pressure_over_e, dtype=float)
     g = np.asarray(g_over_e, dtype=float)
     b = np.asarray(b_over_e, dtype=float)
     r2 = np.asarray(g_fit_r2, dtype=float)
     caveats = []
-    if np.any(~np.isfinite(g)):
+    if sheared and np.any(~np.isfinite(g)):
         caveats.append(f"no G fit at P/E = {_at(p, ~np.isfinite(g))} (too few loading steps "
                        "in the force window)")
     if np.any(g < 0):
@@ -182,17 +198,67 @@ def configuration_trends(name: str, pressure_over_e, g_over_e, b_over_e, g_over_
 
 
 @dataclass(frozen=True)
+class EnsembleTrends:
+    """The trends of one configuration's ensemble: of its mean, and of every realisation.
+
+    Attributes
+    ----------
+    name : str
+    mean : ConfigurationTrends
+        Of the ensemble mean of each modulus at each pressure.
+    bulk_realisations : tuple of ConfigurationTrends
+        Of every realisation (all have a bulk ramp): the B claims count these.
+    shear_realisations : tuple of ConfigurationTrends
+        Of the sheared realisations (the first ones): the G and G/B claims count these.
+    single_disk_mm : float or None
+    """
+
+    name: str
+    mean: ConfigurationTrends
+    bulk_realisations: tuple[ConfigurationTrends, ...]
+    shear_realisations: tuple[ConfigurationTrends, ...]
+    single_disk_mm: float | None = None
+
+    @property
+    def caveats(self) -> tuple[str, ...]:
+        return self.mean.caveats
+
+    @property
+    def ensemble(self) -> bool:
+        """Whether there is more than one realisation."""
+        return len(self.bulk_realisations) > 1
+
+    @classmethod
+    def of_one(cls, trends: ConfigurationTrends) -> EnsembleTrends:
+        """A configuration of one realisation: its mean is that realisation."""
+        return cls(trends.name, trends, (trends,), (trends,), trends.single_disk_mm)
+
+
+def ensemble_trends(name: str, realisations: Sequence[ConfigurationTrends],
+                    n_shear: int, mean: ConfigurationTrends) -> EnsembleTrends:
+    """The :class:`EnsembleTrends` of a configuration: ``realisations`` in order (the
+    first ``n_shear`` sheared), ``mean`` the trends of the ensemble mean
+    (:func:`configuration_trends` of the mean moduli)."""
+    realisations = tuple(realisations)
+    return EnsembleTrends(name, mean, realisations, realisations[:n_shear],
+                          mean.single_disk_mm)
+
+
+@dataclass(frozen=True)
 class Claim:
     """One of the paper's claims and the configurations that show it.
 
     ``status``: "shown" (by every configuration it concerns), "partly shown", "not
-    shown", or "not tested" (no configuration it concerns).
+    shown", or "not tested" (no configuration it concerns). A configuration shows it
+    when its ensemble mean does; ``holding`` says per configuration in how many of its
+    realisations the claim holds: ``(name, holding, realisations)``.
     """
 
     statement: str
     rule: str
     shown_by: tuple[str, ...]
     not_shown_by: tuple[tuple[str, str], ...]
+    holding: tuple[tuple[str, int, int], ...] = ()
 
     @property
     def status(self) -> str:
@@ -202,24 +268,37 @@ class Claim:
             return "shown"
         return "partly shown" if self.shown_by else "not shown"
 
+    def realisations(self, name: str) -> tuple[int, int]:
+        """``(holding, realisations)`` of configuration ``name`` ((0, 0) if not concerned)."""
+        for n, k, total in self.holding:
+            if n == name:
+                return k, total
+        return 0, 0
+
+    def _count(self, name: str) -> str:
+        k, total = self.realisations(name)
+        return f" ({k} of {total} realisations)" if total > 1 else ""
+
     def line(self) -> str:
         total = len(self.shown_by) + len(self.not_shown_by)
         if not total:
             return f"{self.statement}: not tested (no configuration it concerns)"
         parts = []
         if self.shown_by:
-            parts.append(f"yes: {', '.join(self.shown_by)}")
+            parts.append("yes: " + ", ".join(f"{n}{self._count(n)}" for n in self.shown_by))
         if self.not_shown_by:
-            parts.append("no: " + ", ".join(f"{n} [{why}]" for n, why in self.not_shown_by))
-        return (f"{self.statement} ({self.rule}): {self.status}, {len(self.shown_by)} of "
-                f"{total} configuration{'s' if total > 1 else ''} ({'; '.join(parts)})")
+            parts.append("no: " + ", ".join(f"{n} [{why}]{self._count(n)}"
+                                            for n, why in self.not_shown_by))
+        mean = " (in the ensemble mean)" if any(t > 1 for _, _, t in self.holding) else ""
+        return (f"{self.statement} ({self.rule}): {self.status}{mean}, {len(self.shown_by)} "
+                f"of {total} configuration{'s' if total > 1 else ''} ({'; '.join(parts)})")
 
 
 @dataclass(frozen=True)
 class Verdict:
     """The trends of every configuration and the paper's four claims."""
 
-    configurations: tuple[ConfigurationTrends, ...]
+    configurations: tuple[EnsembleTrends, ...]
     claims: tuple[Claim, ...]
 
     @property
@@ -232,13 +311,22 @@ class Verdict:
         """The verdict as text: one line per claim, then the caveats."""
         return [claim.line() for claim in self.claims] + list(self.caveats)
 
-
-def _claim(statement, rule, confs, test) -> Claim:
-    yes, no = [], []
-    for c in confs:
-        ok, why = test(c)
-        (yes.append(c.name) if ok else no.append((c.name, why)))
-    return Claim(statement, rule, tuple(yes), tuple(no))
+    def table_lines(self) -> list[str]:
+        """A markdown table, configuration by claim: ``yes``/``no`` in the ensemble mean
+        and ``k/n`` realisations where it holds (``-``: the claim does not concern it)."""
+        lines = ["| configuration | " + " | ".join(c.statement for c in self.claims) + " |",
+                 "|---|" + "---|" * len(self.claims)]
+        for conf in self.configurations:
+            cells = []
+            for claim in self.claims:
+                k, total = claim.realisations(conf.name)
+                if not total:
+                    cells.append("-")
+                    continue
+                mean = "yes" if conf.name in claim.shown_by else "no"
+                cells.append(f"{mean} ({k}/{total})")
+            lines.append(f"| {conf.name} | " + " | ".join(cells) + " |")
+        return lines
 
 
 def _falls(t: Trend, label: str) -> tuple[bool, str]:
@@ -261,20 +349,46 @@ def _nearly_constant(t: Trend) -> tuple[bool, str]:
     return ok, why
 
 
-def verdict(configurations: Sequence[ConfigurationTrends]) -> Verdict:
-    """The paper's four claims tested on ``configurations``."""
-    confs = tuple(configurations)
-    claims = (
-        _claim("G falls with P", "G falls from each pressure to the next and stays > 0",
-               confs, lambda c: _falls(c.g, "G")),
-        _claim("B mostly rises with P", "more than half the steps between pressures rise",
-               confs, lambda c: _mostly_rises(c.b)),
-        _claim("G/B falls with P for every configuration",
+@dataclass(frozen=True)
+class _ClaimRule:
+    statement: str
+    rule: str
+    realisations: str  # "bulk" or "shear": the realisations it is counted over
+    test: object  # ConfigurationTrends -> (bool, why)
+    concerns: object = None  # EnsembleTrends -> bool (default: every configuration)
+
+
+#: The paper's four claims, in the order printed.
+CLAIMS = (
+    _ClaimRule("G falls with P", "G falls from each pressure to the next and stays > 0",
+               "shear", lambda c: _falls(c.g, "G")),
+    _ClaimRule("B mostly rises with P", "more than half the steps between pressures rise",
+               "bulk", lambda c: _mostly_rises(c.b)),
+    _ClaimRule("G/B falls with P for every configuration",
                "G/B falls from each pressure to the next and stays > 0",
-               confs, lambda c: _falls(c.g_over_b, "G/B")),
-        _claim("G nearly constant for the 45 mm single disk",
+               "shear", lambda c: _falls(c.g_over_b, "G/B")),
+    _ClaimRule("G nearly constant for the 45 mm single disk",
                f"G > 0 and (max - min)/|mean| < {NEARLY_CONSTANT_SPREAD:g}",
-               [c for c in confs if c.single_disk_mm == 45.0],
-               lambda c: _nearly_constant(c.g)),
-    )
-    return Verdict(confs, claims)
+               "shear", lambda c: _nearly_constant(c.g),
+               lambda c: c.single_disk_mm == 45.0),
+)
+
+
+def _claim(rule: _ClaimRule, confs: Sequence[EnsembleTrends]) -> Claim:
+    yes, no, holding = [], [], []
+    for c in confs:
+        if rule.concerns is not None and not rule.concerns(c):
+            continue
+        ok, why = rule.test(c.mean)
+        (yes.append(c.name) if ok else no.append((c.name, why)))
+        members = c.bulk_realisations if rule.realisations == "bulk" else c.shear_realisations
+        holding.append((c.name, sum(bool(rule.test(r)[0]) for r in members), len(members)))
+    return Claim(rule.statement, rule.rule, tuple(yes), tuple(no), tuple(holding))
+
+
+def verdict(configurations: Sequence[EnsembleTrends | ConfigurationTrends]) -> Verdict:
+    """The paper's four claims tested on ``configurations``: each in its ensemble mean and
+    in every realisation (a :class:`ConfigurationTrends` is an ensemble of one)."""
+    confs = tuple(c if isinstance(c, EnsembleTrends) else EnsembleTrends.of_one(c)
+                  for c in configurations)
+    return Verdict(confs, tuple(_claim(rule, confs) for rule in CLAIMS))

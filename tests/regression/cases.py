@@ -132,11 +132,14 @@ def collect_calibration(argv: list[str], out: Path) -> dict:
 
 
 def collect_study(study_file: Path, out: Path) -> dict:
-    """The table (``--json``) and every configuration's CSV files, by column."""
+    """The table (``--json``) and every configuration's CSV files, by column: those of its
+    realisation 0 (``CONF/r0/``) where the study writes one directory per realisation
+    (since the ensembles), else those of ``CONF/`` (the layout of before)."""
     table = json.loads(run_cli(["study", study_file, "--out", out, "--json"]))
     csv = {}
     for directory in sorted(p for p in out.iterdir() if p.is_dir()):
-        files = {f.name: read_csv_columns(f) for f in sorted(directory.glob("*.csv"))}
+        source = directory / "r0" if (directory / "r0").is_dir() else directory
+        files = {f.name: read_csv_columns(f) for f in sorted(source.glob("*.csv"))}
         if files:
             csv[directory.name] = files
     return {"table": table, "csv": csv}
