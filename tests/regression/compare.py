@@ -191,11 +191,13 @@ _TOKEN = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[^\W\d]+")
 
 def summary_lines(text: str) -> list[tuple[str, list]]:
     """The lines of a study's ``summary.md`` as ``(line, tokens)``: numbers (floats, as
-    printed) and words; blank lines, table rules and the timing line left out."""
+    printed) and words; blank lines, table rules, the timing line and the list of files
+    (the layout, not a result) left out."""
     out = []
     for line in text.splitlines():
         line = line.strip()
-        if not line or line.startswith("Computed in") or re.fullmatch(r"[|\-: ]+", line):
+        if (not line or line.startswith("Computed in") or line.startswith("Files:")
+                or re.fullmatch(r"[|\-: ]+", line)):
             continue
         tokens = [float(t) if t[0] in "+-.0123456789" else t for t in _TOKEN.findall(line)]
         out.append((line, tokens))
@@ -204,11 +206,14 @@ def summary_lines(text: str) -> list[tuple[str, list]]:
 
 def summary_difference(stored: str, actual: str) -> str | None:
     """The first line where ``actual`` (a rerun's summary.md) does not print the numbers
-    and words of ``stored``, or None. The timing line ("Computed in ... s") is skipped."""
+    and words of ``stored``, or None. The timing line ("Computed in ... s") and the list
+    of files are skipped; lines the rerun adds after the stored ones (a new closing
+    section, such as the realisations and their seeds) are new output, like new fields
+    of a golden record, and do not count."""
     old, new = summary_lines(stored), summary_lines(actual)
     for i, ((line, tokens), (new_line, new_tokens)) in enumerate(zip(old, new, strict=False)):
         if tokens != new_tokens:
             return f"summary line {i + 1}: stored {line!r} != rerun {new_line!r}"
-    if len(old) != len(new):
+    if len(new) < len(old):
         return f"summary has {len(old)} lines stored, {len(new)} in the rerun"
     return None

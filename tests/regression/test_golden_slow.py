@@ -42,15 +42,28 @@ def test_stored_enumeration_is_reproduced_bitwise(tmp_path, particles):
     assert_same(stored, result["packings"], rtol=0.0, what=f"{particles}-disk packings")
 
 
+#: What the stored results were made with, before the ensembles: one realisation (the
+#: study files now ask for the paper's 10 bulk / 5 shear) and the three figures of then.
+ENSEMBLE = "realisations = { bulk = 10, shear = 5 }"
+AS_STORED = ("realisations = { bulk = 1, shear = 1 }",
+             '\n[output]\nfigures = ["bulk", "shear", "g_over_b"]\n')
+
+
 @pytest.fixture(scope="module")
 def study_run(tmp_path_factory):
-    """Each stored study rerun once per module: ``(result, output directory)``."""
+    """Each stored study rerun once per module as it was stored (one realisation):
+    ``(result, output directory)``."""
     done = {}
 
     def get(name):
         if name not in done:
             out = tmp_path_factory.mktemp(f"study_{name}")
-            done[name] = (cases.collect_study(ROOT / "studies" / f"{name}.toml", out), out)
+            study = out.parent / f"{name}_as_stored.toml"
+            text = (ROOT / "studies" / f"{name}.toml").read_text(encoding="utf-8")
+            assert ENSEMBLE in text and "[output]" not in text, name
+            study.write_text(text.replace(ENSEMBLE, AS_STORED[0]) + AS_STORED[1],
+                             encoding="utf-8")
+            done[name] = (cases.collect_study(study, out), out)
         return done[name]
 
     return get

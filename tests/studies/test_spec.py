@@ -1,5 +1,6 @@
 """Bad study files fail at once, before any ramp, naming the file, the key and the fix."""
 
+import dataclasses
 import time
 from pathlib import Path
 
@@ -9,6 +10,7 @@ from multiscale.cli import main
 from multiscale.errors import ConfigError
 from multiscale.studies.spec import (
     BulkSpec,
+    RealisationsSpec,
     ShearSpec,
     StudySpec,
     default_study,
@@ -62,6 +64,17 @@ BAD = [
     ("bad fill", GOOD.replace("disk:45", "random:many"), ["fill", "random:25"]),
     ("bad ring", GOOD + "[ring]\nouter_radius = -1\n", ["[ring]", "outer_radius"]),
     ("negative seed", "seed = -1\n" + GOOD, ["seed = -1", ">= 0"]),
+    ("no realisation", "realisations = { bulk = 0 }\n" + GOOD,
+     ["realisations", "bulk = 0", ">= 1"]),
+    ("more shear than bulk realisations", "realisations = { bulk = 2, shear = 3 }\n" + GOOD,
+     ["realisations", "shear <= bulk", "bulk = 3, shear = 3"]),
+    ("realisations not integers", "realisations = { bulk = 2.5 }\n" + GOOD,
+     ["realisations", "bulk = 2.5", "integer"]),
+    ("unknown realisations key", "realisations = { bulks = 2 }\n" + GOOD,
+     ["realisations", "'bulks'", "valid keys"]),
+    ("configuration's realisations", GOOD.replace(
+        'fill = "disk:45"', 'fill = "disk:45"\nrealisations = { shear = 11 }'),
+     ["[[configuration]] 1 ('a') realisations", "shear = 11", "shear <= bulk"]),
 ]
 
 
@@ -124,16 +137,45 @@ def test_the_defaults_are_those_of_the_spec():
     assert conf.bulk == BulkSpec(steps=30) and not conf.shear.unload
     assert conf.shear.pressures_mpa == (0.01, 0.02, 0.03, 0.045, 0.06)
     assert conf.shear.force_window_n == (2.0, 10.0) and main_job.force_tolerance_n == 1e-6
+    assert conf.realisations == RealisationsSpec(bulk=2, shear=2)  # a reduced ensemble
     quick = default_study(quick=True).configurations[0]
     assert quick.bulk.steps == 10 and quick.shear.steps == 6
+    assert quick.realisations == RealisationsSpec(bulk=1, shear=1)
+    # the paper's ensemble by default: 10 bulk, 5 sheared; fewer bulk: all sheared
+    assert RealisationsSpec() == RealisationsSpec(10, 5) and RealisationsSpec(3).shear == 3
+
+
+def test_realisations_override_and_seeds():
+    study = StudySpec.from_mapping({"seed": 2, "realisations": {"bulk": 4, "shear": 2},
+                                    "configuration": [
+                                        {"name": "a", "fill": "disk:45", "seed": 3},
+                                        {"name": "b", "fill": "disk:45",
+                                         "realisations": {"bulk": 2}}]})
+    a, b = study.configurations
+    assert a.realisations == RealisationsSpec(4, 2) and b.realisations == RealisationsSpec(2, 2)
+    seeds = study.seeds_of(a)
+    assert seeds[0] == 2003 == study.seed_of(a) == study.as_built(a).seed  # as before
+    assert len(set(seeds)) == 4 and all(0 <= s < 2**62 for s in seeds)
+    assert seeds == study.seeds_of(a)  # deterministic
+    assert study.as_built(a, 3).seed == seeds[3]
+    # another master seed or configuration seed: other realisations
+    other = dataclasses.replace(study, seed=3)
+    assert not set(other.seeds_of(a)) & set(seeds)
+    assert not set(study.seeds_of(b)) & set(seeds)
 
 
 def test_the_number_of_load_steps():
     study = StudySpec.from_mapping({"configuration": [{"name": "a", "fill": "disk:45"}],
                                     "bulk": {"steps": 4, "unload": False},
-                                    "shear": {"pressures_mpa": [0.01, 0.02], "steps": 3}})
+                                    "shear": {"pressures_mpa": [0.01, 0.02], "steps": 3},
+                                    "realisations": {"bulk": 1, "shear": 1}})
     # bulk 0..4 (5 states); per pressure one pressurisation and 0..3..0 (7 states)
     assert study.n_ramps() == 3 and study.n_load_steps() == 5 + 2 * (1 + 7)
+    # the paper's ensemble: 10 bulk ramps, 5 of the realisations sheared
+    paper = dataclasses.replace(study, configurations=tuple(
+        dataclasses.replace(c, realisations=RealisationsSpec()) for c in study.configurations))
+    assert paper.n_ramps() == 10 + 5 * 2
+    assert paper.n_load_steps() == 10 * 5 + 5 * 2 * (1 + 7)
     bulk = study.configurations[0].bulk
     loads = bulk.loads(study.ring)
     assert len(loads) == bulk.n_states

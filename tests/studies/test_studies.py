@@ -21,6 +21,7 @@ from multiscale.studies.spec import read_study
 PACKING = Path(__file__).parents[1] / "dem" / "data" / "n7_packing.json"
 
 REDUCED = """title = "reduced"
+realisations = {{ bulk = 1, shear = 1 }}
 [[configuration]]
 name = "one 45 mm disk"
 fill = "{fill}"
@@ -56,7 +57,9 @@ def reduced(tmp_path_factory):
 
 def test_the_study_writes_every_file(reduced):
     _, out, _, _ = reduced
-    d = out / "one_45_mm_disk"
+    for name in ("table.csv", "table.json", "compression.csv"):  # the ensemble's
+        assert (out / "one_45_mm_disk" / name).exists(), name
+    d = out / "one_45_mm_disk" / "r0"
     for name in ("bulk.csv", "shear_0.01.csv", "shear_0.02.csv", "compression.csv",
                  "table.csv", "table.json", "bulk.json", "shear_0.01.json", "start.vtu",
                  "bulk_max_load.vtu", "shear_0.02_max_force.vtu", "bulk.pvd",
@@ -66,14 +69,15 @@ def test_the_study_writes_every_file(reduced):
     series = read_ramp_pvd(d / "bulk.pvd")
     assert len(series) == len(bulk["steps"])  # one time step per load step
     assert all(vtu.exists() for _, vtu in series)
-    for name in ("bulk.png", "shear.png", "g_over_b.png", "summary.md"):
+    for name in ("bulk.png", "shear.png", "single_disk.png", "g_over_b.png", "summary.md",
+                 "table.csv", "table.json"):
         assert (out / name).exists(), name
         assert os.stat(out / name).st_mode & 0o777 == 0o644, name
 
 
 def test_the_outputs_round_trip(reduced):
     _, out, _, _ = reduced
-    d = out / "one_45_mm_disk"
+    d = out / "one_45_mm_disk" / "r0"
     bulk = Ramp.from_json(d / "bulk.json")
     curve = read_csv(d / "bulk.csv")
     a = bulk.column("cavity_area_mm2")
@@ -86,6 +90,15 @@ def test_the_outputs_round_trip(reduced):
     table = json.loads((d / "table.json").read_text())
     assert [r["pressure_mpa"] for r in table["rows"]] == [0.01, 0.02]
     assert table["as_built"]["seed"] == 0 and table["as_built"]["imperfection_mm"] == 0.3
+    assert table["seed"] == 0 and table["realisation"] == 0 and table["sheared"]
+    assert json.loads((d / "bulk.json").read_text())["seed"] == 0
+    # the ensemble of one is its realisation, bit for bit
+    ensemble = read_csv(d.parent / "table.csv")
+    own = read_csv(d / "table.csv")
+    for name in own:
+        assert np.array_equal(ensemble[name], own[name], equal_nan=True), name
+    assert np.all(ensemble["realisations_bulk"] == 1)
+    assert np.all(np.isnan(ensemble["G_over_E_std"]))
     rows = read_csv(d / "table.csv")
     assert list(rows["pressure_mpa"]) == [0.01, 0.02]
     # G is not fitted (nan) where the frictionless ring never reaches the window
@@ -131,18 +144,20 @@ def test_a_second_run_resumes_and_prints_json(reduced):
     assert [r["pressure_mpa"] for r in data["configurations"]["one 45 mm disk"]] == [0.01, 0.02]
     assert len(data["verdict"]) == 4 and isinstance(data["caveats"], list)
     assert "3 of 3 ramps read back" in (out / "summary.md").read_text()
+    assert data["realisations"]["one 45 mm disk"] == {"bulk": 1, "shear": 1, "seeds": [0]}
 
 
 def test_only_the_figures_asked_for_are_drawn(reduced, tmp_path):
     path, out, _, _ = reduced
     only = tmp_path / "only.toml"
     only.write_text(path.read_text() + '[output]\nfigures = ["g_over_b"]\n')
-    for name in ("bulk.png", "shear.png", "g_over_b.png"):
+    for name in ("bulk.png", "shear.png", "single_disk.png", "g_over_b.png"):
         (out / name).unlink()
     result = run_study(read_study(only), out)
     assert result.reused == 3
     assert (out / "g_over_b.png").exists()
     assert not (out / "bulk.png").exists() and not (out / "shear.png").exists()
+    assert not (out / "single_disk.png").exists()
 
 
 @pytest.mark.slow
@@ -152,4 +167,4 @@ def test_the_seven_particle_ring_study(tmp_path):
                                                                 "7 particles"))
     result = run_study(read_study(path), tmp_path / "out")
     rows = result.analysis.configurations[0].rows
-    assert len(rows) == 2 and all(r.B_over_E > 0 for r in rows)
+    assert len(rows) == 2 and all(r.mean("B_over_E") > 0 for r in rows)

@@ -91,3 +91,24 @@ def test_a_negative_g_is_never_nearly_constant():
     disk = _conf("one 45 mm disk", [-1.0, -1.05, -0.98, -1.02], disk=45.0)
     claim = verdict([disk]).claims[3]
     assert claim.status == "not shown" and "4 negative" in claim.line()
+
+
+def test_the_verdict_counts_the_realisations_and_judges_the_mean():
+    from multiscale.studies.trends import ensemble_trends
+
+    falls = _conf("a", [4.0, 3.0, 2.0, 1.0])
+    bump = _conf("a", [4.0, 3.0, 3.5, 1.0])
+    mean = _conf("a", [4.0, 3.0, 2.5, 1.0])  # the mean of the two G curves: falls
+    bulk_only = _conf("a", [np.nan] * 4)
+    conf = ensemble_trends("a", [falls, bump, bulk_only], n_shear=2, mean=mean)
+    v = verdict([conf])
+    g, b, gb, constant = v.claims
+    assert g.status == "shown" and g.realisations("a") == (1, 2)  # over the sheared ones
+    assert b.realisations("a") == (3, 3)  # B over every realisation
+    assert constant.status == "not tested" and constant.realisations("a") == (0, 0)
+    assert "shown (in the ensemble mean)" in g.line() and "(1 of 2 realisations)" in g.line()
+    assert v.table_lines()[2] == "| a | yes (1/2) | yes (3/3) | yes (1/2) | - |"
+    # one realisation: the lines of before the ensembles, word for word
+    one = verdict([falls])
+    assert one.claims[0].line() == ("G falls with P (G falls from each pressure to the next "
+                                    "and stays > 0): shown, 1 of 1 configuration (yes: a)")
