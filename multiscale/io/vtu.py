@@ -57,12 +57,14 @@ def _state_arrays(model, x, reference, threshold_n: float) -> dict:
     """Points, cells and data of state ``x`` of ``model``."""
     x = np.asarray(x, dtype=float).reshape(-1, 2)
     reference = np.asarray(reference, dtype=float).reshape(-1, 2)
-    if x.shape != (model.n_nodes + model.n_disks, 2) or reference.shape != x.shape:
+    if x.shape != (model.n_rows, 2) or reference.shape != x.shape:
         raise ParameterError(
-            f"a state of this model has shape {(model.n_nodes + model.n_disks, 2)}, got "
+            f"a state of this model has shape {(model.n_rows, 2)}, got "
             f"{x.shape} (state) and {reference.shape} (reference); write states of the model "
             "they came from")
     n, d = model.n_nodes, model.n_disks
+    turn = model.disk_turns(x) - model.disk_turns(reference)
+    x, reference = x[: n + d], reference[: n + d]
     c = model.contacts(x, threshold_n=threshold_n)
     m = len(c["pw_point"])
     points = np.vstack([x, c["pw_point"].reshape(-1, 2)])
@@ -79,6 +81,7 @@ def _state_arrays(model, x, reference, threshold_n: float) -> dict:
         "lines": lines,
         "point_data": {
             "radius": np.concatenate([np.zeros(n), model.radii_mm, np.zeros(m)]),
+            "rotation_rad": np.concatenate([np.zeros(n), turn, np.zeros(m)]),
             "displacement": np.column_stack([move, np.zeros(len(move))]),
             "kind": np.concatenate([
                 np.full(n, POINT_KINDS["wall_node"]), np.full(d, POINT_KINDS["disk_centre"]),
@@ -170,11 +173,12 @@ def write_state_vtu(path, model, x, threshold_n: float = 0.0, reference=None,
     ----------
     path : str or Path
     model : RingModel
-    x : (n_nodes + n_disks, 2) array
-        The state, mm.
+    x : (model.n_rows, 2) array
+        The state, mm (with friction its last rows are the disks' arc coordinates: the
+        disks' turn is written as ``rotation_rad``).
     threshold_n : float
         Contacts with a smaller force are left out.
-    reference : (n_nodes + n_disks, 2) array, optional
+    reference : (model.n_rows, 2) array, optional
         The state the ``displacement`` is counted from (default: the model's initial
         state).
     field_data : dict, optional

@@ -81,9 +81,14 @@ def build(variant: Variant, fill: str = N7, seed: int = 0) -> RingModel:
 
 
 def measure(model: RingModel, pressures_mpa=(0.01, 0.04), load: str = "cord",
-            max_pressure_mpa: float = 0.05, bulk_steps: int = 15, shear_steps: int = 8,
-            max_force_n: float = 12.0, window_n=(2.0, 10.0)) -> list[dict]:
-    """B/E, G/E and G/B of ``model`` at each pressure (one row each)."""
+            max_pressure_mpa: float = 0.05, bulk_steps: int = 10, shear_steps: int = 6,
+            max_force_n: float = 12.0, window_n=(2.0, 10.0),
+            max_displacement_mm: float = 3.0) -> list[dict]:
+    """B/E, G/E and G/B of ``model`` at each pressure (one row each).
+
+    The shear travels at most ``max_displacement_mm`` (3 mm: a strain of about 0.02,
+    past the paper's G fits' onset) to keep the table to minutes a variant.
+    """
     ring = model.ring
     scale = ring.outer_radius * ring.height if load == "cord" else 1.0
     loads = bulk_loads(max_pressure_mpa * scale, bulk_steps, unload=False, kind=load,
@@ -103,6 +108,7 @@ def measure(model: RingModel, pressures_mpa=(0.01, 0.04), load: str = "cord",
             shear = shear_by_displacement(model, bulk.states[i],
                                           replace(bulk.steps[i].load, shear_force_n=0.0),
                                           max_force_n, shear_steps, unload=False,
+                                          max_displacement_mm=max_displacement_mm,
                                           history=bulk.history(i), label=f"ablation P={p:g}")
             fit, used = fit_shear(shear_curve(model, shear), window_n)
             g = float("nan") if fit is None else fit.modulus

@@ -112,7 +112,8 @@ def build_model(spec: StudySpec, conf: ConfigurationSpec, realisation: int = 0) 
     seed = spec.seed_of(conf, realisation)
     try:
         return RingModel.build(spec.ring, Fill.parse(conf.fill, seed=seed), spec.stiffness,
-                               as_built=spec.as_built(conf, realisation))
+                               as_built=spec.as_built(conf, realisation),
+                               friction=spec.friction)
     except MultiscaleError as exc:
         raise type(exc)(f"{spec.source} configuration {conf.name!r} "
                         f"(fill = {conf.fill!r}): {exc}") from None
@@ -190,6 +191,8 @@ def run_realisation(spec: StudySpec, index: int, realisation: int, out,
     stiffness = {k: v for k, v in model.stiffness.to_dict().items() if k != "source"}
     base = [spec.ring.parameters(), stiffness, model.fill.to_dict(),
             model.as_built.to_dict(), seed, tol, RAMP_VERSION]
+    if model.friction.active:  # (frictionless ramps keep the keys of before)
+        base.append(model.friction.to_dict())
     bulk_settings = dataclasses.asdict(conf.bulk)
     shear_settings = dataclasses.asdict(conf.shear)
     reused = 0
@@ -231,7 +234,8 @@ def run_realisation(spec: StudySpec, index: int, realisation: int, out,
             ramp = shear_by_displacement(
                 model, bulk.states[i], base_load, conf.shear.max_force_n, conf.shear.steps,
                 unload=conf.shear.unload, force_tolerance_n=tol, progress=progress,
-                label=f"{label} P={p:g}", stability=conf.shear.stability)
+                label=f"{label} P={p:g}", stability=conf.shear.stability,
+                history=bulk.history(i))
             _save_ramp(directory / name, ramp, key, realisation, seed)
         done(ramp_reused, conf.shear.n_states + 1)
         shears.append(ramp)

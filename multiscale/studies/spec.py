@@ -19,6 +19,8 @@ place they are written)::
     [ring]                            # Ring parameters (multiscale.geometry.Ring)
     [stiffness]                       # calibration = "fem" (default) | "default" | "cal.json",
                                       # contact_law = "power" | "linear", E's, k_pp_n_per_mm, ...
+    [friction]                        # Friction: mu (both) or mu_pp, mu_pw, substrate_mu,
+                                      # rotation, infill, kappa, stick_mm; or friction = "none"
     [[configuration]]
     name = "7 particles"
     fill = "studies/packings/N7/packings.json:0"   # or "disk:44.5", "random:25", "empty"
@@ -56,6 +58,7 @@ from multiscale.geometry import DISK_CLEARANCE_MM, Ring
 from multiscale.io.toml import read_toml
 from multiscale.ring import Fill, Load, Stiffness, bulk_loads, shear_loads
 from multiscale.ring.calibrated import StiffnessChoice
+from multiscale.ring.friction import Friction
 from multiscale.ring.structure import DEFAULT_IMPERFECTION_MM, DEFAULT_SEGMENT_MM, AsBuilt
 from multiscale.studies._checks import flag, integer, number, number_list, slug, text
 
@@ -366,6 +369,7 @@ class StudySpec:
     force_tolerance_n: float = 1e-6
     ring: Ring = field(default_factory=Ring)
     stiffness: StiffnessChoice = StiffnessChoice()
+    friction: Friction = Friction()
     bulk: BulkSpec = BulkSpec()
     shear: ShearSpec = ShearSpec()
     realisations: RealisationsSpec = RealisationsSpec()
@@ -422,7 +426,7 @@ class StudySpec:
                               "fill = 'disk:45'")
         values = {k: v for k, v in data.items()
                   if k not in ("configuration", "ring", "stiffness", "bulk", "shear", "output",
-                               "realisations")}
+                               "realisations", "friction")}
         bulk_table = _table(data.get("bulk", {}), f"{source} [bulk]")
         shear_table = _table(data.get("shear", {}), f"{source} [shear]")
         realisations_table = _table(data.get("realisations", {}), f"{source} realisations")
@@ -435,6 +439,7 @@ class StudySpec:
             f"{source} [output]")
         values["ring"] = _ring(data.get("ring", {}), source)
         values["stiffness"] = _stiffness(data.get("stiffness", {}), source)
+        values["friction"] = _friction(data.get("friction", {}), source)
         confs = data["configuration"]
         if not isinstance(confs, list):
             raise ConfigError(f"{source}: configuration must be an array of tables: write "
@@ -568,6 +573,32 @@ def _stiffness(values, source: str) -> StiffnessChoice:
             if key in choice:
                 number(key, choice[key], 3500.0, "MPa")
         return StiffnessChoice(**choice, overrides=tuple(values.items()))
+    except MultiscaleError as exc:
+        raise ConfigError(f"{where}: {exc}") from None
+
+
+_FRICTION_KEYS = tuple(f.name for f in fields(Friction)) + ("mu",)
+
+
+def _friction(values, source: str) -> Friction:
+    """``[friction]``: the fields of :class:`Friction` (``mu`` sets both coefficients), or
+    ``friction = "none"`` for the frictionless ring."""
+    where = f"{source} [friction]"
+    if values == "none":
+        return Friction.none()
+    values = dict(_table(values, where))
+    _known(values, _FRICTION_KEYS, where, "key")
+    if "mu" in values:
+        mu = values.pop("mu")
+        values.setdefault("mu_pp", mu)
+        values.setdefault("mu_pw", mu)
+    try:
+        for key, value in values.items():
+            if key == "rotation":
+                flag(key, value)
+            else:
+                number(key, value, 0.4, "", strict=False)
+        return Friction(**values)
     except MultiscaleError as exc:
         raise ConfigError(f"{where}: {exc}") from None
 

@@ -42,10 +42,11 @@ def test_stored_enumeration_is_reproduced_bitwise(tmp_path, particles):
     assert_same(stored, result["packings"], rtol=0.0, what=f"{particles}-disk packings")
 
 
-#: What the stored results were made with, before the ensembles: one realisation (the
-#: study files now ask for the paper's 10 bulk / 5 shear) and the three figures of then.
+#: What the stored results were made with, before the ensembles and friction: one
+#: realisation (the study files now ask for the paper's 10 bulk / 5 shear), no friction
+#: (the studies now default to it) and the three figures of then.
 ENSEMBLE = "realisations = { bulk = 10, shear = 5 }"
-AS_STORED = ("realisations = { bulk = 1, shear = 1 }",
+AS_STORED = ('realisations = { bulk = 1, shear = 1 }\nfriction = "none"',
              '\n[output]\nfigures = ["bulk", "shear", "g_over_b"]\n')
 
 
