@@ -14,6 +14,8 @@ def geometry_table(summary: dict) -> str:
         ("cells", f"{p['n_cells']}"),
         ("inner / outer radius", f"{p['inner_radius']:g} / {p['outer_radius']:g} mm"),
         ("outer segments per cell", f"{p['outer_segments']}"),
+        *([("joint spacing / offset", f"{p['joint_spacing'] or 1 / 3:.6g} / "
+                                      f"{p['joint_offset']:g} mm")] if "joint_offset" in p else []),
         ("wall thickness / height", f"{p['wall_thickness']:g} / {p['height']:g} mm"),
         ("hinge thickness / length", f"{p['hinge_thickness']:g} / {p['hinge_length']:g} mm"),
         ("hinge fillet / offset from node", f"{summary['hinge']['fillet_radius_mm']:g} / "

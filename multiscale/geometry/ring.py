@@ -4,9 +4,10 @@ Numbering
 ---------
 Inner nodes ``0 .. n-1`` sit on the circle of radius ``inner_radius`` at angles
 ``2 pi k / n``; outer nodes ``n .. n + n m - 1`` on the circle of radius
-``outer_radius`` at angles ``2 pi j / (n m)``. Bonds are listed inner chords
-first (``k -> k+1``), then outer chords (``j -> j+1``), then radial walls
-(inner node ``k`` to outer node ``n + m k``). Cell ``k`` lies between the radial
+``outer_radius`` at angles ``2 pi j / (n m)`` (with 3 outer segments the two joints
+of each cell can be moved: ``joint_spacing``, ``joint_offset``, :mod:`.shape`). Bonds
+are listed inner chords first (``k -> k+1``), then outer chords (``j -> j+1``), then
+radial walls (inner node ``k`` to outer node ``n + m k``). Cell ``k`` lies between the radial
 walls ``k`` and ``k+1``; its node loop (:attr:`Ring.cell_nodes`) is
 counter-clockwise and is also the vertex order of its polygon.
 """
@@ -22,6 +23,7 @@ import numpy as np
 
 from multiscale._validate import (
     dataclass_from_mapping,
+    finite_number,
     integer_at_least,
     nonnegative_length,
     positive_length,
@@ -30,6 +32,7 @@ from multiscale.errors import GeometryError
 from multiscale.geometry.hinge import Hinge, Outline, hub_radii, smallest_offsets
 from multiscale.geometry.polygon import Cell, ConvexPolygon, polygon_area
 from multiscale.geometry.rigidity import rigidity_matrix, zero_mode_count
+from multiscale.geometry.shape import outer_nodes
 
 __all__ = ["BOND_KINDS", "Ring", "default_hinge"]
 
@@ -70,6 +73,13 @@ class Ring:
         Distance from the node to the start of each notch, mm; None: the smallest
         that keeps every notch clear of the hub at every node (rounded up to 1 um).
         The four make :attr:`hinge`, the one outline the FEM meshes and prints.
+    joint_spacing : float or None
+        With 3 outer segments: the middle outer element's share of the cell's angle,
+        in (0, 1) (:mod:`multiscale.geometry.shape`); None: equal angles (1/3).
+    joint_offset : float
+        With 3 outer segments: the two joints' radius minus ``outer_radius``, mm
+        (0: the outer wall on a circle). Non-default joints are recorded in
+        :meth:`parameters`; the defaults leave every node as before, bit for bit.
 
     Raises
     ------
@@ -87,6 +97,8 @@ class Ring:
     hinge_length: float = 3.0
     hinge_fillet_radius: float = 0.5
     hinge_offset: float | None = None
+    joint_spacing: float | None = None
+    joint_offset: float = 0.0
 
     def __post_init__(self):
         set_ = object.__setattr__
@@ -116,6 +128,7 @@ class Ring:
                 f"inner_radius {self.inner_radius:g} mm must be smaller than outer_radius "
                 f"{self.outer_radius:g} mm"
             )
+        self._check_joints()
         if self.hinge_thickness > self.wall_thickness:
             raise GeometryError(
                 f"hinge_thickness {self.hinge_thickness:g} mm is thicker than the wall "
@@ -128,6 +141,30 @@ class Ring:
             raise GeometryError(f"cell 0 of the ring: {exc}") from None
         self._check_walls_leave_room()
         self._check_hinges()
+
+    @property
+    def _default_joints(self) -> bool:
+        return self.joint_spacing is None and self.joint_offset == 0.0
+
+    def _check_joints(self) -> None:
+        set_ = object.__setattr__
+        set_(self, "joint_offset", finite_number("joint_offset", self.joint_offset,
+                                                 GeometryError))
+        if self.joint_spacing is not None:
+            s = finite_number("joint_spacing", self.joint_spacing, GeometryError)
+            if not 0.0 < s < 1.0:
+                raise GeometryError(f"joint_spacing must lie in (0, 1) (the middle outer "
+                                    f"element's share of the cell's angle), got {s!r}")
+            set_(self, "joint_spacing", s)
+        if not self._default_joints and self.outer_segments != 3:
+            raise GeometryError(
+                f"joint_spacing and joint_offset place the two joints of a 3-element outer "
+                f"wall; with outer_segments = {self.outer_segments} leave them unset")
+        if self.outer_radius + min(self.joint_offset, 0.0) <= self.inner_radius:
+            raise GeometryError(
+                f"joint_offset {self.joint_offset:g} mm puts the joints inside the inner "
+                f"radius {self.inner_radius:g} mm (use joint_offset > "
+                f"{self.inner_radius - self.outer_radius:g} mm)")
 
     def _check_walls_leave_room(self) -> None:
         """A cell's free region must be larger than the part of the cell its walls take."""
@@ -184,8 +221,15 @@ class Ring:
         return dataclass_from_mapping(cls, values, "ring", GeometryError, noun="ring parameter")
 
     def parameters(self) -> dict:
-        """The constructor's parameters as a plain dict (for records and files)."""
-        return asdict(self)
+        """The constructor's parameters as a plain dict (for records and files).
+
+        The joints appear only when they are not the default (equal angles on the outer
+        circle), so the records of a default ring are what they were before joints existed.
+        """
+        values = asdict(self)
+        if self._default_joints:
+            del values["joint_spacing"], values["joint_offset"]
+        return values
 
     # ------------------------------------------------------------------- hinges
     @cached_property
@@ -250,9 +294,13 @@ class Ring:
         """Node positions of the wall centre-lines, shape (n_nodes, 2), mm."""
         n, m = self.n_cells, self.outer_segments
         a_in = 2.0 * np.pi * np.arange(n) / n
-        a_out = 2.0 * np.pi * np.arange(n * m) / (n * m)
         inner = self.inner_radius * np.stack([np.cos(a_in), np.sin(a_in)], axis=1)
-        outer = self.outer_radius * np.stack([np.cos(a_out), np.sin(a_out)], axis=1)
+        if self._default_joints:
+            a_out = 2.0 * np.pi * np.arange(n * m) / (n * m)
+            outer = self.outer_radius * np.stack([np.cos(a_out), np.sin(a_out)], axis=1)
+        else:
+            spacing = 1.0 / 3.0 if self.joint_spacing is None else self.joint_spacing
+            outer = outer_nodes(n, self.outer_radius, spacing, self.joint_offset)
         return _readonly(np.vstack([inner, outer]))
 
     @cached_property
