@@ -12,5 +12,5 @@ command that writes checks its outputs first (:mod:`multiscale.io.paths`), then
 says what it will run and roughly how long (:func:`._common.start_message`).
 """
 
-ORDER = ("run", "geometry", "enumerate", "show", "bulk", "shear", "study", "contact",
+ORDER = ("run", "geometry", "enumerate", "fit_cell", "show", "bulk", "shear", "study", "contact",
          "calibrate", "export")
