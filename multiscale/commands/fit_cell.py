@@ -89,9 +89,9 @@ def _report(result, confirmed: dict) -> str:
     p = b.shape
     ring = p.ring()
     lines = [
-        f"fitted cell: inner_radius {p.inner_radius:.3f} mm, outer_radius {p.outer_radius:.3f} "
-        f"mm, joint_spacing {p.joint_spacing:.4f}, joint_offset {p.joint_offset:.3f} mm, "
-        f"wall {p.wall_thickness:g} mm",
+        f"fitted cell ({b.branch}): inner_radius {p.inner_radius:.3f} mm, outer_radius "
+        f"{p.outer_radius:.3f} mm, joint_spacing {p.joint_spacing:.4f}, joint_offset "
+        f"{p.joint_offset:.3f} mm, wall {p.wall_thickness:g} mm",
         f"  free area {ring.cell_free_area:.2f} mm2, largest disk {ring.largest_disk_diameter:.3f}"
         " mm, single-disk phi " + ", ".join(
             f"{d:g} mm {ring.packing_fraction(d):.4f}" for d in result.targets.single_disk_mm),
@@ -132,11 +132,12 @@ def _run(args) -> int:
                            largest_disk_mm=args.largest_disk)
     settings = FitSettings(_pair(args.spacing_bounds, "--spacing-bounds"),
                            _pair(args.offset_bounds, "--offset-bounds"), _grid(args.grid),
-                           args.max_refinements)
+                           args.max_refinements, branches=tuple(args.branches.split(",")))
     evaluation = EvaluationSettings(args.trials, args.seed, args.chunk_size,
                                     args.wall_thickness, not args.allow_unprintable)
     executor = make_executor(args.workers, args.scheduler)
-    evaluations = settings.grid[0] * settings.grid[1] + settings.max_refinements + 4
+    evaluations = (settings.grid[0] * settings.grid[1] * len(settings.branches)
+                   + settings.max_refinements + 4)
     trials = args.trials * len(targets.particles) * evaluations
     seconds = (SECONDS_PER_TRIAL_PER_DISK2 * args.trials * sum(n * n for n in targets.particles)
                * evaluations / executor.workers)
@@ -186,14 +187,18 @@ def register(subparsers, common) -> None:
     p.add_argument("--trials", type=int, default=1000,
                    help="trials per disk count and evaluation (default 1000)")
     p.add_argument("--seed", type=int, default=0, help="master seed (default 0)")
-    p.add_argument("--grid", default="5x7", metavar="NSxNO",
-                   help="grid points along spacing x offset (default 5x7)")
+    p.add_argument("--grid", default="4x6", metavar="NSxNO",
+                   help="grid points along spacing x offset, per branch (default 4x6)")
+    p.add_argument("--branches", default="wide,deep", metavar="B1,B2",
+                   help="cells of the given area and largest disk to search: wide (the disk "
+                        "held between inner and outer wall, like the default ring), deep (the "
+                        "disk touching both radial walls); default both")
     p.add_argument("--spacing-bounds", default="0.25,0.55", metavar="LO,HI",
                    help="joint spacing range (default 0.25,0.55)")
     p.add_argument("--offset-bounds", default="-2,16", metavar="LO,HI",
                    help="joint offset range, mm (default -2,16)")
-    p.add_argument("--max-refinements", type=int, default=40,
-                   help="Nelder-Mead evaluations after the grid (default 40)")
+    p.add_argument("--max-refinements", type=int, default=30,
+                   help="Nelder-Mead evaluations after the grid (default 30)")
     p.add_argument("--wall-thickness", type=float, default=2.0, metavar="MM",
                    help="wall thickness, held fixed (default 2.0 mm)")
     p.add_argument("--allow-unprintable", action="store_true",

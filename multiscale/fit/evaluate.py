@@ -1,14 +1,14 @@
 """One evaluation of the fit: the densest jammed packings of a cell shape.
 
-A point is a joint spacing and offset; :func:`~multiscale.geometry.shape.sized` gives
-the radii that meet the single-disk packing fractions, and an enumeration of
-``trials`` seeded trials per disk count gives the densest packing fraction. The
-trials run as the enumeration's chunks (:func:`multiscale.dem.enumerate.run_chunk`)
-on any executor, all chunks of all points of a batch at once, and every chunk is
-written atomically to the cache as it finishes, under a hash of its enumeration's
-spec: a rerun reads them back (instant), a killed run loses at most the chunks in
-flight. Chunks are merged in trial order, so the result does not depend on the
-number of workers.
+A point is a joint spacing and offset and a branch (wide or deep cell);
+:func:`~multiscale.geometry.shape.sized` gives the radii that meet the single-disk
+packing fractions, and an enumeration of ``trials`` seeded trials per disk count
+gives the densest packing fraction. The trials run as the enumeration's chunks
+(:func:`multiscale.dem.enumerate.run_chunk`) on any executor, all chunks of all
+points of a batch at once, and every chunk is written atomically to the cache as it
+finishes, under a hash of its enumeration's spec: a rerun reads them back
+(instant), a killed run loses at most the chunks in flight. Chunks are merged in
+trial order, so the result does not depend on the number of workers.
 
 How likely the densest packing is found: a configuration reached by a fraction p
 of the random starts is missed by T independent trials with probability
@@ -138,6 +138,7 @@ class Evaluation:
 
     joint_spacing: float
     joint_offset: float
+    branch: str
     shape: CellShape | None
     reason: str
     densest: tuple[Densest, ...] = ()
@@ -157,7 +158,7 @@ class Evaluation:
             for d in densest:
                 d.pop("packings")
         return {"joint_spacing": self.joint_spacing, "joint_offset_mm": self.joint_offset,
-                "feasible": self.feasible, "reason": self.reason,
+                "branch": self.branch, "feasible": self.feasible, "reason": self.reason,
                 "shape": None if self.shape is None else self.shape.ring_parameters(),
                 "densest": densest, "residuals": list(self.residuals),
                 "objective": self.objective if self.feasible else None}
@@ -167,18 +168,38 @@ def residuals_of(densest: Sequence[Densest], targets: PaperTargets) -> tuple[flo
     return tuple(d.best - t for d, t in zip(densest, targets.densest_phi, strict=True))
 
 
-def shape_at(joint_spacing: float, joint_offset: float, targets: PaperTargets,
+def shape_at(joint_spacing: float, joint_offset: float, branch: str, targets: PaperTargets,
              settings: EvaluationSettings) -> tuple[CellShape | None, str]:
     """The sized shape of a point, or None and the reason it is infeasible."""
     try:
         shape = sized(joint_spacing, joint_offset, targets.free_area_mm2,
-                      targets.largest_disk_mm, settings.wall_thickness)
+                      targets.largest_disk_mm, settings.wall_thickness, branch=branch)
         ring = shape.ring()
         if settings.printable:
             ring.check_hinges_fit()
     except GeometryError as exc:
         return None, str(exc)
     return shape, ""
+
+
+def _cached_shape(joint_spacing: float, joint_offset: float, branch: str,
+                  targets: PaperTargets, settings: EvaluationSettings, cache: Path):
+    """:func:`shape_at`, its answer kept in ``cache/shapes`` (sizing is a root search)."""
+    inputs = {"joint_spacing": joint_spacing, "joint_offset": joint_offset, "branch": branch,
+              "free_area_mm2": targets.free_area_mm2, "largest_disk_mm": targets.largest_disk_mm,
+              "wall_thickness_mm": settings.wall_thickness, "printable": settings.printable}
+    key = hashlib.sha256(json.dumps(inputs, sort_keys=True).encode()).hexdigest()[:20]
+    path = cache / "shapes" / f"{key}.json"
+    known = _read(path)
+    if known is not None and known.get("inputs") == inputs:
+        if known["radii"] is None:
+            return None, known["reason"]
+        return CellShape(*known["radii"], joint_spacing, joint_offset,
+                         settings.wall_thickness), ""
+    shape, reason = shape_at(joint_spacing, joint_offset, branch, targets, settings)
+    radii = None if shape is None else [shape.inner_radius, shape.outer_radius]
+    write_json_atomic(path, {"inputs": inputs, "radii": radii, "reason": reason})
+    return shape, reason
 
 
 def _spec(shape: CellShape, particles: int, settings: EvaluationSettings) -> EnumerationSpec:
@@ -217,14 +238,15 @@ def _merge(spec: EnumerationSpec, chunks: list[dict]) -> Densest:
                    tuple(packings))
 
 
-def evaluate_points(points: Sequence[tuple[float, float]], targets: PaperTargets,
+def evaluate_points(points: Sequence[tuple[float, float, str]], targets: PaperTargets,
                     settings: EvaluationSettings, cache: str | Path, executor,
                     on_chunk=None) -> list[Evaluation]:
-    """Evaluate the points (joint spacing, joint offset in mm), all their trials at once.
+    """Evaluate the points (joint spacing, joint offset in mm, branch), all trials at once.
 
     Parameters
     ----------
-    points : sequence of (float, float)
+    points : sequence of (float, float, str)
+        The branch is one of :data:`multiscale.geometry.shape.BRANCHES`.
     targets : PaperTargets
     settings : EvaluationSettings
     cache : path
@@ -239,7 +261,8 @@ def evaluate_points(points: Sequence[tuple[float, float]], targets: PaperTargets
     list of Evaluation, in the order of ``points``.
     """
     cache = Path(cache)
-    shapes = [shape_at(float(s), float(o), targets, settings) for s, o in points]
+    shapes = [_cached_shape(float(s), float(o), b, targets, settings, cache)
+              for s, o, b in points]
     specs, results = {}, {}
     for shape, _ in shapes:
         if shape is None:
@@ -276,11 +299,11 @@ def evaluate_points(points: Sequence[tuple[float, float]], targets: PaperTargets
         results[key] = _merge(spec, chunks)
         write_json_atomic(cache / key / "result.json", results[key].to_dict())
     out = []
-    for (s, o), (shape, reason) in zip(points, shapes, strict=True):
+    for (s, o, b), (shape, reason) in zip(points, shapes, strict=True):
         if shape is None:
-            out.append(Evaluation(float(s), float(o), None, reason))
+            out.append(Evaluation(float(s), float(o), b, None, reason))
             continue
         densest = tuple(results[spec_key(_spec(shape, n, settings))] for n in targets.particles)
-        out.append(Evaluation(float(s), float(o), shape, "", densest,
+        out.append(Evaluation(float(s), float(o), b, shape, "", densest,
                               residuals_of(densest, targets)))
     return out

@@ -7,9 +7,10 @@ fractions: a square problem. It is derivative-free (the densest phi is piecewise
 smooth: each configuration's phi is smooth in the shape while it exists, and the
 densest one changes across the shape space):
 
-1. a grid over the bounds, all points at once on the executor (it also maps how
-   the objective varies);
-2. Nelder-Mead (scipy) from the best printable grid point, in coordinates scaled
+1. a grid over the bounds, for both branches of sized cells (wide and deep), all
+   points at once on the executor (it also maps how the objective varies);
+2. Nelder-Mead (scipy) from the best printable grid point, on its branch, in
+   coordinates scaled
    by the grid spacing, an infeasible point scoring :data:`INFEASIBLE`;
 3. central differences at the optimum: the Jacobian d phi / d (spacing, offset),
    whose inverse turns the paper's rounding of phi (+-0.0005) into the
@@ -36,6 +37,7 @@ from multiscale._validate import finite_number, integer_at_least
 from multiscale.errors import ParameterError
 from multiscale.fit.evaluate import Evaluation, EvaluationSettings, evaluate_points
 from multiscale.fit.targets import PaperTargets
+from multiscale.geometry.shape import BRANCHES
 from multiscale.io.json import write_json_atomic
 
 __all__ = ["FitResult", "FitSettings", "fit_cell"]
@@ -72,11 +74,12 @@ class FitSettings:
 
     spacing_bounds: tuple[float, float] = (0.25, 0.55)
     offset_bounds: tuple[float, float] = (-2.0, 16.0)
-    grid: tuple[int, int] = (5, 7)
-    max_refinements: int = 40
+    grid: tuple[int, int] = (4, 6)
+    max_refinements: int = 30
     xatol: float = 0.02
     fatol: float = 1e-8
     derivative_step: float = 0.125
+    branches: tuple[str, ...] = BRANCHES
 
     def __post_init__(self):
         for name in ("spacing_bounds", "offset_bounds"):
@@ -91,6 +94,11 @@ class FitSettings:
         object.__setattr__(self, "grid", tuple(integer_at_least("grid", g, 2)
                                                for g in self.grid))
         integer_at_least("max_refinements", self.max_refinements, 0)
+        object.__setattr__(self, "branches", tuple(self.branches))
+        bad = sorted(set(self.branches) - set(BRANCHES))
+        if bad or not self.branches:
+            raise ParameterError(f"branches must be among {', '.join(BRANCHES)}, got "
+                                 f"{list(self.branches)!r}")
 
     @property
     def steps(self) -> np.ndarray:
@@ -98,16 +106,17 @@ class FitSettings:
         return np.array([(b[1] - b[0]) / (g - 1) for b, g in
                          zip((self.spacing_bounds, self.offset_bounds), self.grid, strict=True)])
 
-    def grid_points(self) -> list[tuple[float, float]]:
+    def grid_points(self) -> list[tuple[float, float, str]]:
         s = np.linspace(*self.spacing_bounds, self.grid[0])
         o = np.linspace(*self.offset_bounds, self.grid[1])
-        return [(float(a), float(b)) for a in s for b in o]
+        return [(float(a), float(b), branch) for branch in self.branches for a in s for b in o]
 
     def to_dict(self) -> dict:
         return {"spacing_bounds": list(self.spacing_bounds),
                 "offset_bounds_mm": list(self.offset_bounds), "grid": list(self.grid),
                 "max_refinements": self.max_refinements, "xatol_grid_steps": self.xatol,
-                "fatol": self.fatol, "derivative_step_grid_steps": self.derivative_step}
+                "fatol": self.fatol, "derivative_step_grid_steps": self.derivative_step,
+                "branches": list(self.branches)}
 
 
 @dataclass(frozen=True)
@@ -144,6 +153,11 @@ class FitResult:
         feasible = [e for e in self.history if e.feasible]
         reach = {str(n): max(e.densest[i].best for e in feasible)
                  for i, n in enumerate(self.targets.particles)}
+        per_branch = {}
+        for branch in self.settings.branches:
+            mine = [e for e in feasible if e.branch == branch]
+            if mine:
+                per_branch[branch] = min(mine, key=lambda e: e.objective).to_dict()
         return {
             "targets": self.targets.to_dict(),
             "fit": self.settings.to_dict(),
@@ -155,6 +169,7 @@ class FitResult:
             "std_from_phi_rounding": None if self.std is None else self.std.tolist(),
             "phi_rounding": PHI_ROUNDING,
             "largest_densest_phi_seen": reach,
+            "best_per_branch": per_branch,
             "evaluations": self.counts,
             "seconds": self.seconds,
         }
@@ -223,7 +238,7 @@ def fit_cell(targets: PaperTargets, settings: FitSettings, evaluation: Evaluatio
 
     def objective(z):
         point = lower + np.asarray(z) * steps
-        (e,) = run([(float(point[0]), float(point[1]))], "refinement")
+        (e,) = run([(float(point[0]), float(point[1]), start.branch)], "refinement")
         return e.objective if e.feasible else INFEASIBLE
 
     if settings.max_refinements > 0:
@@ -236,10 +251,10 @@ def fit_cell(targets: PaperTargets, settings: FitSettings, evaluation: Evaluatio
                           "fatol": settings.fatol, "maxfev": settings.max_refinements})
     best = min((e for e in history if e.feasible), key=lambda e: e.objective)
     h = settings.derivative_step * steps
-    around = [(best.joint_spacing + h[0], best.joint_offset),
-              (best.joint_spacing - h[0], best.joint_offset),
-              (best.joint_spacing, best.joint_offset + h[1]),
-              (best.joint_spacing, best.joint_offset - h[1])]
+    around = [(best.joint_spacing + h[0], best.joint_offset, best.branch),
+              (best.joint_spacing - h[0], best.joint_offset, best.branch),
+              (best.joint_spacing, best.joint_offset + h[1], best.branch),
+              (best.joint_spacing, best.joint_offset - h[1], best.branch)]
     jac, std = _jacobian(best, run(around, "derivatives"), h)
     result = FitResult(best, history, targets, settings, evaluation, jac, std,
                        time.perf_counter() - t0, dict(counts))
