@@ -154,6 +154,10 @@ def _run(args) -> int:
     finally:
         executor.close()
     write_atomic(out / "paper_cell.toml", lambda fh: fh.write(preset_toml(result)))
+    from multiscale.figures.fit import fit_map
+    from multiscale.io.paths import save_or_fallback
+
+    save_or_fallback(out / "fit_map.png", lambda path: fit_map(result, path), "the fit's map")
     data = {**result.to_dict(), "confirmation": confirmed}
     write_json_atomic(out / "fit.json", data)
     if args.json:
@@ -161,8 +165,8 @@ def _run(args) -> int:
         print(json.dumps(data, indent=2))
     else:
         print(_report(result, confirmed))
-        print(f"wrote {out / 'fit.json'}, {out / 'evaluations.json'} and "
-              f"{out / 'paper_cell.toml'}")
+        print(f"wrote {out / 'fit.json'}, {out / 'evaluations.json'}, "
+              f"{out / 'paper_cell.toml'} and {out / 'fit_map.png'}")
     return 0
 
 
@@ -176,7 +180,8 @@ def register(subparsers, common) -> None:
                     "0.763). Grid, then Nelder-Mead, then central differences; every "
                     "enumeration is cached, so the same command resumes and a finished fit "
                     "reruns in seconds. Writes OUT/fit.json, OUT/evaluations.json, "
-                    "OUT/paper_cell.toml (a --config file) and the galleries of the best shape.")
+                    "OUT/paper_cell.toml (a --config file), OUT/fit_map.png and the galleries "
+                    "of the best shape (OUT/best/N*/gallery.png).")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
     p.add_argument("--particles", default="6,7", metavar="N1,N2",
                    help="disk counts of the densest packings (default 6,7)")

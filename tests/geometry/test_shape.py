@@ -1,6 +1,7 @@
 """The cell's shape parameters: closed forms, the default kept bit for bit, sizing."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -126,3 +127,14 @@ def test_a_config_file_sets_the_joints(tmp_path):
     ring = ring_from_config(cfg)
     assert ring.parameters()["joint_spacing"] == 0.4
     assert np.array_equal(ring.nodes, CellShape(95.0, 140.0, 0.4, 5.0).ring().nodes)
+
+
+PRESET = Path(__file__).resolve().parents[2] / "studies" / "presets" / "paper_cell.toml"
+
+
+def test_the_paper_cell_preset_meets_the_single_disk_phi_and_keeps_the_topology():
+    ring = ring_from_config(PRESET)
+    for d, phi in zip((44.0, 44.5, 45.0), (0.730, 0.746, 0.763), strict=True):
+        assert abs(ring.packing_fraction(d) - phi) < 0.001
+    assert (ring.n_nodes, ring.n_bonds, ring.nontrivial_zero_modes) == (64, 80, 45)
+    ring.check_hinges_fit()  # every wall holds its two printed hinges
