@@ -200,10 +200,10 @@ def register(subparsers, common) -> None:
                         "disk touching both radial walls); default both")
     p.add_argument("--spacing-bounds", default="0.25,0.55", metavar="LO,HI",
                    help="joint spacing range (default 0.25,0.55)")
-    p.add_argument("--offset-bounds", default="-2,16", metavar="LO,HI",
-                   help="joint offset range, mm (default -2,16)")
-    p.add_argument("--max-refinements", type=int, default=30,
-                   help="Nelder-Mead evaluations after the grid (default 30)")
+    p.add_argument("--offset-bounds", default="-2,34", metavar="LO,HI",
+                   help="joint offset range, mm (default -2,34)")
+    p.add_argument("--max-refinements", type=int, default=24,
+                   help="Nelder-Mead evaluations after the grid (default 24)")
     p.add_argument("--wall-thickness", type=float, default=2.0, metavar="MM",
                    help="wall thickness, held fixed (default 2.0 mm)")
     p.add_argument("--allow-unprintable", action="store_true",

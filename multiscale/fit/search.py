@@ -73,9 +73,9 @@ class FitSettings:
     """
 
     spacing_bounds: tuple[float, float] = (0.25, 0.55)
-    offset_bounds: tuple[float, float] = (-2.0, 16.0)
+    offset_bounds: tuple[float, float] = (-2.0, 34.0)
     grid: tuple[int, int] = (4, 6)
-    max_refinements: int = 30
+    max_refinements: int = 24
     xatol: float = 0.02
     fatol: float = 1e-8
     derivative_step: float = 0.125
