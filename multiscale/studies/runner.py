@@ -38,7 +38,7 @@ import numpy as np
 from multiscale.errors import MultiscaleError
 from multiscale.io.json import write_json_atomic
 from multiscale.ring import Fill, Ramp, RingModel, quasi_static
-from multiscale.ring.ramp import shear_by_displacement
+from multiscale.ring.ramp import MAX_SHEAR_DISPLACEMENT_MM, shear_by_displacement
 from multiscale.studies.spec import ConfigurationSpec, StudySpec, realisation_load_steps
 
 __all__ = ["RealisationRun", "build_model", "build_models", "realisation_directory",
@@ -195,6 +195,8 @@ def run_realisation(spec: StudySpec, index: int, realisation: int, out,
         base.append(model.friction.to_dict())
     bulk_settings = dataclasses.asdict(conf.bulk)
     shear_settings = dataclasses.asdict(conf.shear)
+    if conf.shear.max_displacement_mm == MAX_SHEAR_DISPLACEMENT_MM:
+        del shear_settings["max_displacement_mm"]  # (the keys of before it was a setting)
     reused = 0
 
     def done(was_reused: bool, n_steps: int) -> None:
@@ -235,7 +237,7 @@ def run_realisation(spec: StudySpec, index: int, realisation: int, out,
                 model, bulk.states[i], base_load, conf.shear.max_force_n, conf.shear.steps,
                 unload=conf.shear.unload, force_tolerance_n=tol, progress=progress,
                 label=f"{label} P={p:g}", stability=conf.shear.stability,
-                history=bulk.history(i))
+                history=bulk.history(i), max_displacement_mm=conf.shear.max_displacement_mm)
             _save_ramp(directory / name, ramp, key, realisation, seed)
         done(ramp_reused, conf.shear.n_states + 1)
         shears.append(ramp)

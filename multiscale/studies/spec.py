@@ -59,6 +59,7 @@ from multiscale.io.toml import read_toml
 from multiscale.ring import Fill, Load, Stiffness, bulk_loads, shear_loads
 from multiscale.ring.calibrated import StiffnessChoice
 from multiscale.ring.friction import Friction
+from multiscale.ring.ramp import MAX_SHEAR_DISPLACEMENT_MM
 from multiscale.ring.structure import DEFAULT_IMPERFECTION_MM, DEFAULT_SEGMENT_MM, AsBuilt
 from multiscale.studies._checks import flag, integer, number, number_list, slug, text
 
@@ -154,6 +155,9 @@ class ShearSpec:
         (at least two of them).
     stability : bool
         As :attr:`BulkSpec.stability`.
+    max_displacement_mm : float
+        Largest travel of the driven element, mm (a ring sliding on its sheet below
+        ``max_force_n`` stops there).
     """
 
     pressures_mpa: tuple[float, ...] = (0.005, 0.01, 0.02, 0.04, 0.06)
@@ -162,6 +166,7 @@ class ShearSpec:
     unload: bool = True
     force_window_n: tuple[float, float] = (2.0, 10.0)
     stability: bool = True
+    max_displacement_mm: float = MAX_SHEAR_DISPLACEMENT_MM
 
     def __post_init__(self):
         pressures = number_list("pressures_mpa", self.pressures_mpa, [0.01, 0.02], "MPa")
@@ -179,6 +184,8 @@ class ShearSpec:
         _set(self, "steps", integer("steps", self.steps, 1, 12))
         _set(self, "unload", flag("unload", self.unload))
         _set(self, "stability", flag("stability", self.stability))
+        _set(self, "max_displacement_mm", number("max_displacement_mm",
+                                                  self.max_displacement_mm, 10.0, "mm"))
         window = number_list("force_window_n", self.force_window_n, [2.0, 10.0], "N",
                              length=2)
         f_min, f_max = window
@@ -614,15 +621,18 @@ def read_study(path: str | Path) -> StudySpec:
 
 def default_study(fill: str = "studies/packings/N7/packings.json:0",
                   quick: bool = False) -> StudySpec:
-    """The main job: the 7-particle ring, a 30-step cord ramp (up and down, through the
-    shear pressures) and shear at 5 pressures (loading only: the G fit reads the loading
-    branch).
+    """The main job: the 7-particle ring with friction, a 30-step cord ramp (up and down,
+    through the shear pressures) and shear at 5 pressures (loading only: the G fit reads
+    the loading branch; at most 4 mm of travel).
 
     A reduced ensemble (:data:`MAIN_JOB_REALISATIONS`: 2 realisations, both sheared,
     one task each on 2 workers). ``quick``: one realisation, 10 bulk steps and shear at
     2 pressures with 6 steps (for tests).
     """
-    shear = ShearSpec(pressures_mpa=(0.01, 0.02, 0.03, 0.045, 0.06), unload=False)
+    # the frictional ring slides on its sheet below 2 N: 4 mm of travel (a strain of
+    # about 0.03) covers the paper's G fits and keeps the job to minutes
+    shear = ShearSpec(pressures_mpa=(0.01, 0.02, 0.03, 0.045, 0.06), unload=False,
+                      max_displacement_mm=4.0)
     bulk = BulkSpec(steps=30)
     realisations = MAIN_JOB_REALISATIONS
     if quick:
