@@ -84,7 +84,9 @@ def test_run_prints_the_summary(capsys, tmp_path):
 
     packing = Path(__file__).parent / "dem" / "data" / "n7_packing.json"
     out = tmp_path / "run"
-    assert main(["run", "--quick", "--fill", f"{packing}:0", "--out", str(out), "--json"]) == 0
+    # frictionless: the quick main job in seconds (the frictional ring: tests/ring, studies)
+    assert main(["run", "--quick", "--frictionless", "--fill", f"{packing}:0", "--out",
+                 str(out), "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)["configurations"]["7 particles"]
     assert len(rows) == 2
     assert set(rows[0]) >= {"pressure_over_E", "B_over_E", "G_over_E", "G_over_B"}

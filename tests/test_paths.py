@@ -147,7 +147,7 @@ WRITERS = [
     ("calibrate", ["calibrate"], "file"),
     ("show", ["show", str(ROOT / "studies" / "packings" / "N7")], "png"),
     ("enumerate", ["enumerate", "--particles", "3", "--trials", "20"], "dir"),
-    ("run", ["run", "--quick", "--fill", f"{PACKING}:0"], "dir"),
+    ("run", ["run", "--quick", "--frictionless", "--fill", f"{PACKING}:0"], "dir"),
     ("study", ["study", "studies/bulk.toml"], "dir"),
     ("contact", ["contact"], "dir"),
     ("export", ["export"], "dir"),

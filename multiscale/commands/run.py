@@ -7,9 +7,11 @@ __all__ = ["register"]
 
 def _run(args) -> int:
     from multiscale.commands.study import run_spec
+    from multiscale.ring.friction import Friction
     from multiscale.studies.spec import default_study
 
-    return run_spec(default_study(args.fill, quick=args.quick), args)
+    friction = Friction.none() if args.frictionless else None
+    return run_spec(default_study(args.fill, quick=args.quick, friction=friction), args)
 
 
 def register(subparsers, common) -> None:
@@ -29,6 +31,9 @@ def register(subparsers, common) -> None:
                    help="the packing (default: %(default)s)")
     p.add_argument("--quick", action="store_true",
                    help="a reduced run (one realisation, 10 bulk steps, shear at 2 pressures)")
+    p.add_argument("--frictionless", action="store_true",
+                   help="the ring without friction (part 1's model): mu = 0, no drag of the "
+                        "sheet")
     p.add_argument("--json", action="store_true",
                    help='print {"configurations": {NAME: [{"pressure_over_E", "B_over_E", '
                         '"G_over_E", "G_over_B", ...}, ...]}, "verdict": [...], '

@@ -620,14 +620,15 @@ def read_study(path: str | Path) -> StudySpec:
 
 
 def default_study(fill: str = "studies/packings/N7/packings.json:0",
-                  quick: bool = False) -> StudySpec:
+                  quick: bool = False, friction: Friction | None = None) -> StudySpec:
     """The main job: the 7-particle ring with friction, a 30-step cord ramp (up and down,
     through the shear pressures) and shear at 5 pressures (loading only: the G fit reads
     the loading branch; at most 4 mm of travel).
 
     A reduced ensemble (:data:`MAIN_JOB_REALISATIONS`: 2 realisations, both sheared,
     one task each on 2 workers). ``quick``: one realisation, 10 bulk steps and shear at
-    2 pressures with 6 steps (for tests).
+    2 pressures with 6 steps and 1 mm of travel (for tests). ``friction``: default
+    :class:`Friction` (``Friction.none()``: the frictionless ring, ``run --frictionless``).
     """
     # the frictional ring slides on its sheet below 2 N: 4 mm of travel (a strain of
     # about 0.03) covers the paper's G fits and keeps the job to minutes
@@ -637,13 +638,15 @@ def default_study(fill: str = "studies/packings/N7/packings.json:0",
     realisations = MAIN_JOB_REALISATIONS
     if quick:
         bulk = dataclasses.replace(bulk, steps=10)
-        shear = dataclasses.replace(shear, pressures_mpa=(0.03, 0.06), steps=6)
+        shear = dataclasses.replace(shear, pressures_mpa=(0.03, 0.06), steps=6,
+                                    max_displacement_mm=1.0)
         realisations = RealisationsSpec(1, 1)
     conf = _build(ConfigurationSpec, {"name": "7 particles", "fill": fill, "bulk": bulk,
                                       "shear": shear, "realisations": realisations}, "--fill")
     return StudySpec(title="7 particles per cell: bulk and shear (the main job)",
                      configurations=(conf,), source="default study", bulk=bulk, shear=shear,
-                     realisations=realisations)
+                     realisations=realisations,
+                     friction=Friction() if friction is None else friction)
 
 
 #: The main job's ensemble (``multiscale run``): small, so that it stays under 5 minutes.

@@ -22,7 +22,8 @@ TINY = {"title": "tiny ensemble", "seed": 1, "realisations": {"bulk": 2, "shear"
         "configuration": [{"name": "one 45 mm disk", "fill": "disk:45"}],
         "bulk": {"max_pressure_mpa": 0.02, "steps": 2, "unload": False, "stability": False},
         "shear": {"pressures_mpa": [0.02], "max_force_n": 2.0, "steps": 2, "unload": False,
-                  "force_window_n": [0.5, 2.0], "stability": False},
+                  "force_window_n": [0.5, 2.0], "stability": False,
+                  "max_displacement_mm": 0.5},
         "output": {"figures": ["g_over_b"]}}
 
 

@@ -22,6 +22,7 @@ PACKING = Path(__file__).parents[1] / "dem" / "data" / "n7_packing.json"
 
 REDUCED = """title = "reduced"
 realisations = {{ bulk = 1, shear = 1 }}
+friction = "none"               # the study's machinery, in seconds
 [[configuration]]
 name = "one 45 mm disk"
 fill = "{fill}"
