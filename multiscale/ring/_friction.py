@@ -58,7 +58,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from multiscale.dem.potentials import add_wall_force, disk_wall, repulsive_contact
+from multiscale.dem.potentials import (
+    add_wall_force,
+    disk_wall,
+    repulsive_contact,
+    repulsive_stiffness,
+)
 
 
 @njit(cache=True, inline="always")
@@ -138,7 +143,7 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
                 continue
             xi0 = 1.0 - r0 / sigma
             fn0 = repulsive_contact(xi0, eps_pp[c], sigma, alpha_pp)[1]
-            kt = kappa * (alpha_pp - 1.0) * fn0 / (xi0 * sigma)
+            kt = kappa * repulsive_stiffness(xi0, eps_pp[c], sigma, alpha_pp)
             r = np.sqrt(r2)
             fn = repulsive_contact(1.0 - r / sigma, eps_pp[c], sigma, alpha_pp)[1]
             tx, ty = -dy / r, dx / r
@@ -176,7 +181,7 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
                 continue
             xi0 = 1.0 - gap0 / rad
             fn0 = repulsive_contact(xi0, eps_pw[c], rad, alpha_pw)[1]
-            kt = kappa * (alpha_pw - 1.0) * fn0 / (xi0 * rad)
+            kt = kappa * repulsive_stiffness(xi0, eps_pw[c], rad, alpha_pw)
             fn = repulsive_contact(1.0 - gap / rad, eps_pw[c], rad, alpha_pw)[1]
             tx, ty = -dy / dist, dx / dist
             ex, ey = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]

@@ -75,10 +75,7 @@ def stiffness_matrix(model: RingModel, x, load: KernelLoad = NO_LOAD, step_mm: f
     """
     x = np.ascontiguousarray(x, dtype=float).reshape(-1, 2)
     contacts = model.wall_contacts(x) if contacts is None else contacts
-    if history is None and model.friction.active:
-        from multiscale.ring.friction import FrictionState
-
-        history = FrictionState.fresh(model, x)
+    history = model.friction_history(x, history)
     flat = x.reshape(-1)
     keep = np.arange(flat.size) if dofs is None else np.asarray(dofs, dtype=np.int64)
     h = np.zeros((len(keep), len(keep)))
@@ -125,6 +122,7 @@ def unstable_mode(model: RingModel, x, kl: KernelLoad,
     free[np.asarray(kl.slide_nodes, dtype=np.int64)] = False
     dofs = np.flatnonzero(np.repeat(free, 2))
     contacts = model.wall_contacts(x)
+    history = model.friction_history(x, history)
     h = stiffness_matrix(model, x, kl, step_mm=STABILITY_STEP_MM, dofs=dofs, contacts=contacts,
                          history=history)
     w, v = eigh(h, subset_by_index=[0, 0])

@@ -286,6 +286,14 @@ class RingModel:
                     x0=history.x, ut_pp=history.ut_pp, ut_pw=history.ut_pw,
                     sub_cap=cap, sub_k=k, anchor=history.anchor)
 
+    def friction_history(self, x, history: FrictionState | None = None
+                         ) -> FrictionState | None:
+        """``history``, or for a model with friction and none given the history of a ring
+        just assembled at ``x`` (every spring unstretched); None without friction."""
+        if history is None and self.friction.active:
+            return FrictionState.fresh(self, x)
+        return history
+
     def system(self, load: KernelLoad, contacts: WallContacts,
                history: FrictionState | None = None) -> kern.RingSystem:
         """The compiled kernels' record of this model under ``load`` (and, with friction,
@@ -325,8 +333,7 @@ class RingModel:
         """
         x = np.ascontiguousarray(x, dtype=float).reshape(-1, 2)
         contacts = self.wall_contacts(x) if contacts is None else contacts
-        if history is None and self.friction.active:
-            history = FrictionState.fresh(self, x)
+        history = self.friction_history(x, history)
         f = np.zeros_like(x)
         system = self.system(load, contacts, history)
         u = kern.ring_energy_forces(x, f, *system)

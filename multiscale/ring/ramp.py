@@ -234,8 +234,7 @@ def relax_step(model: RingModel, x, load: Load, shear: ShearSetup | None = None,
     pushed and minimised again, at most :data:`multiscale.ring.checks.MAX_ESCAPES` times.
     """
     kl = kernel_load(model, load, shear)
-    if history is None and model.friction.active:
-        history = FrictionState.fresh(model, x)
+    history = model.friction_history(x, history)
     if shear is not None and shear.control == "displacement":
         x = shear.impose(x, load.shear_displacement_mm)
     res = model.relax(x, kl, force_tolerance_n, max_steps=max_steps, where=where,

@@ -116,8 +116,7 @@ def relax(model: RingModel, x, load: KernelLoad = NO_LOAD,
         if walls pass through walls or disks leave their cells.
     """
     tol = positive_length("force_tolerance_n", force_tolerance_n, ParameterError)
-    if history is None and model.friction.active:
-        history = FrictionState.fresh(model, x)
+    history = model.friction_history(x, history)
     if fire is not None:
         return _minimise(model, x, load, tol, max_steps, fire, chunk, where, history)
     fire = fire_params(model)

@@ -26,6 +26,7 @@ from multiscale.ring import Fill, Friction, RingModel, bulk_loads, quasi_static
 from multiscale.ring.calibrated import StiffnessChoice
 from multiscale.ring.ramp import shear_by_displacement
 from multiscale.ring.structure import AsBuilt
+from multiscale.studies._checks import slug
 from multiscale.studies.analysis import bulk_curve, fit_shear, shear_curve
 
 __all__ = ["VARIANTS", "Variant", "markdown_table", "measure", "run_ablation"]
@@ -135,8 +136,7 @@ def run_ablation(out, variants=VARIANTS, progress: bool = False, **settings) -> 
 
         iterator = tqdm(variants, desc="ablation", unit="variant")
     for v in iterator:
-        path = out / (v.name.replace(" ", "_").replace("/", "-").replace("(", "")
-                      .replace(")", "").replace("=", "") + ".json")
+        path = out / f"{slug(v.name)}.json"
         key = {"variant": v.name, "settings": {k: list(x) if isinstance(x, tuple) else x
                                                 for k, x in settings.items()}}
         if path.exists():

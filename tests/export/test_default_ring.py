@@ -1,13 +1,12 @@
 """The paper's 16-cell ring, exported whole (slow: about a minute on 2 cores)."""
 
 import shutil
-import subprocess
 
 import pytest
 
-from multiscale.export import DiskFill, HingeLayout, assert_printable, export_printable, read_stl
-from multiscale.export.printable import JointSpec
+from multiscale.export import DiskFill, assert_printable, export_printable, read_stl
 from multiscale.geometry import Ring
+from tests.export._whole_ring import expected_volume_mm3, slice_mk3s
 
 
 @pytest.mark.slow
@@ -17,17 +16,9 @@ def test_default_ring_export_as_written_slices(tmp_path):
     ring = Ring()
     result = export_printable(ring, tmp_path, DiskFill.single(ring, 44.0), formats=("stl",))
     assert not result.ring_fits_bed and [c for _, c in result.arcs] == [6, 5, 5]
-    layout, joint = HingeLayout(ring), JointSpec.of(ring)
     prusa = shutil.which("prusa-slicer")
     for f in result.files:
-        if f.part == "walls":
-            expected = layout.wall_volume
-        elif f.part.startswith("arc_"):
-            count = result.arcs[int(f.part.split("_")[1]) - 1][1]
-            expected = (count / ring.n_cells * layout.wall_volume
-                        + 2 * (joint.pin_volume - joint.socket_volume))
-        else:
-            expected = 3.14159265358979 * 43.7**2 / 4 * ring.height
+        expected = expected_volume_mm3(ring, result, f.part)
         assert_printable(*read_stl(f.path), expected, rtol=0.01, name=f.part)
         if f.part == "walls":
             assert not f.fits_bed
@@ -35,8 +26,4 @@ def test_default_ring_export_as_written_slices(tmp_path):
         assert f.fits_bed and f.bbox_max[0] <= 250 and f.bbox_max[1] <= 210
         assert min(f.bbox_min) >= -1e-6
         if prusa:
-            run = subprocess.run([prusa, "--export-gcode", "--fill-density", "20%",
-                                  "--bed-shape", "0x0,250x0,250x210,0x210", "--output",
-                                  str(tmp_path / f"{f.part}.gcode"), str(f.path)],
-                                 capture_output=True, text=True, timeout=600)
-            assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+            slice_mk3s(prusa, f.path, tmp_path / f"{f.part}.gcode")
