@@ -97,7 +97,7 @@ def _coulomb(u, kt, cap):
 
 @njit(cache=True)
 def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha_pp,
-                    pw, eps_pw, alpha_pw, mu_pp, mu_pw, kappa, x0, ut_pp, ut_pw,
+                    pw, pw_live, eps_pw, alpha_pw, mu_pp, mu_pw, kappa, x0, ut_pp, ut_pw,
                     sub_cap, sub_k, anchor, update, new_ut_pp, new_ut_pw, new_anchor):
     """Friction forces at ``x`` added to ``f``; returns ``(stored energy, dissipation)``.
 
@@ -106,8 +106,9 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
     x, f : (rows, 2)
         State and forces (wall nodes, disk centres, then arc coordinates from row
         ``rot0``; ``rot0 = -1``: the disks do not turn).
-    radii, half_t, bonds, pp, eps_pp, alpha_pp, pw, eps_pw, alpha_pw
-        The normal contacts, as in :func:`multiscale.ring._kernels.ring_energy_forces`.
+    radii, half_t, bonds, pp, eps_pp, alpha_pp, pw, pw_live, eps_pw, alpha_pw
+        The normal contacts, as in :func:`multiscale.ring._kernels.ring_energy_forces`
+        (the disk-wall pairs of ``pw_live`` only: with ``update``, give all of them).
     mu_pp, mu_pw, kappa : float
         Friction coefficients and ``k_t / k_n``.
     x0 : (rows, 2)
@@ -165,7 +166,8 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
             if update:
                 new_ut_pp[c] = elastic
     if mu_pw > 0.0:
-        for c in range(pw.shape[0]):
+        for t in range(pw_live.shape[0]):
+            c = pw_live[t]
             d_ = pw[c, 0]
             j = n_nodes + d_
             a, b, s, dx, dy, dist, gap = disk_wall(x, j, x, bonds, pw[c, 1], half_t)

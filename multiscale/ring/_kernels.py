@@ -31,7 +31,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from multiscale.dem.fire import fire_loop
+from multiscale.dem.fire import _call_forces, fire_loop
 from multiscale.dem.potentials import (
     add_wall_force,
     closest_point_on_segment,
@@ -87,7 +87,7 @@ def convex_hull(points):
 
 @njit(cache=True)
 def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joint, n_hinges,
-                       radii, half_t, pp, eps_pp, alpha_pp, pw, eps_pw, alpha_pw,
+                       radii, half_t, pp, eps_pp, alpha_pp, pw, pw_live, eps_pw, alpha_pw,
                        ww, k_ww, wall_t, x_ref, max_move2,
                        outer, p_h, tension, load_nodes, load_forces, load_ref,
                        slide_nodes, slide_dirs, free, parts, rot0, mu_pp, mu_pw, kappa, x0,
@@ -106,8 +106,12 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
         Angle springs: the first ``n_hinges`` are the hinges, the rest wall bending.
     radii : (n_disks,); half_t : half wall thickness
     pp : (P, 2) disk pairs, eps_pp : (P,), alpha_pp; pw : (Q, 2) (disk, bond), eps_pw, alpha_pw
+    pw_live : (L,) int, increasing
+        The pairs of ``pw`` evaluated (a Verlet list: those within the skin of contact
+        when it was made; the others cannot touch before a row moves half the skin)
     ww : (W, 2) (node, segment) wall-contact candidates, k_ww, wall_t (the thickness)
-    x_ref : (n_nodes, 2) wall nodes when ``ww`` was listed; max_move2 : (skin / 2)^2
+    x_ref : (n_nodes + n_disks, 2) wall nodes and disk centres when ``ww`` and
+        ``pw_live`` were listed; max_move2 : (skin / 2)^2
     outer : (M,) node indices of the outer wall, counter-clockwise
     p_h : pressure times height (N/mm); tension : cord tension (N)
     load_nodes : (K,) int, load_forces : (K, 2), load_ref : (K, 2) dead forces
@@ -120,13 +124,13 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
         the disks' arc coordinates (-1: none), the history at the step's start ``x0``,
         the substrate's drag; off when both mu are 0 and ``sub_cap`` is empty.
 
-    If a wall node is farther than ``sqrt(max_move2)`` from ``x_ref`` the wall-contact
-    list may miss a contact: the forces are left at zero, ``parts[REBUILD]`` is set and
+    If a wall node or disk is farther than ``sqrt(max_move2)`` from ``x_ref`` the lists
+    may miss a contact: the forces are left at zero, ``parts[REBUILD]`` is set and
     the energy is 0, so that FIRE stops at once (as if converged) and the driver
     (:func:`multiscale.ring.relax.relax`) lists the candidates again and goes on.
     """
     parts[:] = 0.0
-    if ww.shape[0] > 0 or max_move2 < np.inf:
+    if max_move2 < np.inf:
         for i in range(x_ref.shape[0]):
             dx = x[i, 0] - x_ref[i, 0]
             dy = x[i, 1] - x_ref[i, 1]
@@ -200,7 +204,8 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
             f[k, 0] -= g * dx
             f[k, 1] -= g * dy
     # disk-wall contacts
-    for c in range(pw.shape[0]):
+    for t in range(pw_live.shape[0]):
+        c = pw_live[t]
         d_ = pw[c, 0]
         j = n_nodes + d_
         # the walls' nodes and the disks are rows of the same array x
@@ -219,8 +224,8 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
     # friction: tangential springs of the contacts, the substrate's drag
     if mu_pp > 0.0 or mu_pw > 0.0 or sub_cap.shape[0] > 0:
         parts[FRICTION], parts[DISSIPATED] = friction_forces(
-            x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha_pp, pw, eps_pw,
-            alpha_pw, mu_pp, mu_pw, kappa, x0, ut_pp, ut_pw, sub_cap, sub_k, anchor, False,
+            x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha_pp, pw, pw_live,
+            eps_pw, alpha_pw, mu_pp, mu_pw, kappa, x0, ut_pp, ut_pw, sub_cap, sub_k, anchor, False,
             ut_pp, ut_pw, anchor)
     # hydrostatic pressure: P h A_out
     m_out = outer.shape[0]
@@ -300,6 +305,7 @@ class RingSystem(NamedTuple):
     eps_pp: np.ndarray
     alpha_pp: float
     pw: np.ndarray
+    pw_live: np.ndarray
     eps_pw: np.ndarray
     alpha_pw: float
     ww: np.ndarray
@@ -341,6 +347,38 @@ def ring_fire(system, x, v, f, scalars, params, force_tolerance, max_steps):
     """
     return fire_loop(ring_energy_forces, system, x, v, f, scalars, params, force_tolerance,
                      max_steps)
+
+
+@njit(cache=True)
+def ring_hessian(system, x, keep, step):
+    """The Hessian of the ring's potential over the flat coordinates ``keep``
+    (``2 * row + axis``) by central differences of its forces with ``step`` (mm), not yet
+    symmetrised, and whether a contact list went stale (then the matrix is void).
+
+    Column ``j``: ``(f(x - step e_j) - f(x + step e_j)) / (2 step)`` at the rows of
+    ``keep``; the forces of one compiled evaluation per side.
+    """
+    n = keep.shape[0]
+    h = np.empty((n, n))
+    xp = x.copy()
+    fp = np.zeros_like(x)
+    fm = np.zeros_like(x)
+    stale = False
+    for col in range(n):
+        r, a = keep[col] // 2, keep[col] % 2
+        xp[r, a] = x[r, a] + step
+        fp[:] = 0.0
+        _call_forces(ring_energy_forces, xp, fp, system)
+        stale = stale or system.parts[REBUILD] != 0.0
+        xp[r, a] = x[r, a] - step
+        fm[:] = 0.0
+        _call_forces(ring_energy_forces, xp, fm, system)
+        stale = stale or system.parts[REBUILD] != 0.0
+        xp[r, a] = x[r, a]
+        for row in range(n):
+            q, b = keep[row] // 2, keep[row] % 2
+            h[row, col] = (fm[q, b] - fp[q, b]) / (2.0 * step)
+    return h, stale
 
 
 # ----------------------------------------------------------------- sanity checks

@@ -22,6 +22,12 @@ segment (the hinge and the beam's own neighbours): those walls meet by design.
 Candidates are listed within a cutoff ``t + skin`` and the list is rebuilt when a
 node has moved by more than ``skin / 2`` since (a Verlet list); the brute-force
 build costs O(nodes x segments), milliseconds for the ring.
+
+The disks' contacts with the walls use the same list's skin (:func:`live_disk_walls`):
+of a cell's candidate (disk, segment) pairs only those whose gap is within ``R + skin``
+are evaluated until a node or disk has moved ``skin / 2``: a point of a segment moves no
+more than its ends, so no gap can shrink by more than the skin meanwhile, and the pairs
+left out cannot touch (exact).
 """
 
 from __future__ import annotations
@@ -31,7 +37,7 @@ from numba import njit
 
 from multiscale.dem.potentials import add_wall_force, disk_wall
 
-__all__ = ["closest_node_segment", "wall_contact_energy", "wall_pairs"]
+__all__ = ["closest_node_segment", "live_disk_walls", "wall_contact_energy", "wall_pairs"]
 
 
 @njit(cache=True, inline="always")
@@ -108,3 +114,18 @@ def wall_contact_energy(x, pairs, bonds, thickness, k_ww, f):
             g = k_ww * overlap / dist
             add_wall_force(f, i, f, a, b, t, g * dx, g * dy)
     return energy
+
+
+@njit(cache=True)
+def live_disk_walls(x, n_nodes, bonds, pw, radii, half_t, skin):
+    """Indices (increasing) of the (disk, segment) pairs of ``pw`` whose gap (disk centre
+    to wall face) at ``x`` is below the disk's radius plus ``skin``."""
+    out = np.empty(pw.shape[0], dtype=np.int64)
+    m = 0
+    for c in range(pw.shape[0]):
+        d = pw[c, 0]
+        gap = disk_wall(x, n_nodes + d, x, bonds, pw[c, 1], half_t)[6]
+        if gap < radii[d] + skin:
+            out[m] = c
+            m += 1
+    return out[:m].copy()

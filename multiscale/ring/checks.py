@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from multiscale.errors import RingCollapseError
+from multiscale.errors import ParameterError, RingCollapseError
 from multiscale.ring import _kernels as kern
 from multiscale.ring.loads import NO_LOAD, KernelLoad
 
@@ -76,17 +76,12 @@ def stiffness_matrix(model: RingModel, x, load: KernelLoad = NO_LOAD, step_mm: f
     x = np.ascontiguousarray(x, dtype=float).reshape(-1, 2)
     contacts = model.wall_contacts(x) if contacts is None else contacts
     history = model.friction_history(x, history)
-    flat = x.reshape(-1)
-    keep = np.arange(flat.size) if dofs is None else np.asarray(dofs, dtype=np.int64)
-    h = np.zeros((len(keep), len(keep)))
-    for col, i in enumerate(keep):
-        xp = flat.copy()
-        xm = flat.copy()
-        xp[i] += step_mm
-        xm[i] -= step_mm
-        fp = model.energy_and_forces(xp, load, contacts, history)[2].reshape(-1)[keep]
-        fm = model.energy_and_forces(xm, load, contacts, history)[2].reshape(-1)[keep]
-        h[:, col] = -(fp - fm) / (2.0 * step_mm)
+    keep = np.arange(x.size) if dofs is None else np.asarray(dofs, dtype=np.int64)
+    h, stale = kern.ring_hessian(model.system(load, contacts, history), x,
+                                 np.ascontiguousarray(keep, dtype=np.int64), float(step_mm))
+    if stale:
+        raise ParameterError("the contact lists are stale for this state; list them again "
+                             "with model.wall_contacts(x)")
     return 0.5 * (h + h.T)
 
 
@@ -113,7 +108,7 @@ def unstable_mode(model: RingModel, x, kl: KernelLoad,
     With friction, ``history`` is the step's (the springs' energy is then their stored
     elastic energy, a potential only while the contacts stick).
     """
-    from scipy.linalg import eigh
+    from scipy.linalg import LinAlgError, cho_factor, eigh
 
     free = np.ones(len(x), dtype=bool)
     free[np.asarray(kl.fixed, dtype=np.int64)] = False
@@ -125,6 +120,13 @@ def unstable_mode(model: RingModel, x, kl: KernelLoad,
     history = model.friction_history(x, history)
     h = stiffness_matrix(model, x, kl, step_mm=STABILITY_STEP_MM, dofs=dofs, contacts=contacts,
                          history=history)
+    try:
+        # positive definite after the shift: no eigenvalue below -threshold (exact, and a
+        # Cholesky factorisation is ~10 times cheaper than the lowest eigenpair)
+        cho_factor(h + threshold * np.eye(len(h)), check_finite=False)
+        return None
+    except LinAlgError:
+        pass
     w, v = eigh(h, subset_by_index=[0, 0])
     if w[0] >= -threshold:
         return None

@@ -238,7 +238,8 @@ def advance(model: RingModel, x, history: FrictionState) -> tuple[FrictionState,
     f = np.zeros_like(x)
     _stored, lost = _friction.friction_forces(
         x, f, model.n_nodes, s["rot0"], a["radii"], 0.5 * model.ring.wall_thickness,
-        a["bonds"], a["pp"], a["eps_pp"], float(st.alpha), a["pw"], a["eps_pw"],
+        a["bonds"], a["pp"], a["eps_pp"], float(st.alpha), a["pw"],
+        np.arange(len(a["pw"]), dtype=np.int64), a["eps_pw"],
         float(st.disk_wall_alpha), s["mu_pp"], s["mu_pw"], s["kappa"], s["x0"],
         s["ut_pp"], s["ut_pw"], s["sub_cap"], s["sub_k"], s["anchor"], True,
         ut_pp, ut_pw, anchor)

@@ -42,7 +42,7 @@ from multiscale.errors import ParameterError
 from multiscale.geometry import Ring
 from multiscale.geometry.polygon import polygon_area
 from multiscale.ring import _kernels as kern
-from multiscale.ring._wall_contact import wall_pairs
+from multiscale.ring._wall_contact import live_disk_walls, wall_pairs
 from multiscale.ring.checks import check_state, stiffness_matrix
 from multiscale.ring.fill import Fill, fill_disks, packing_on_cell
 from multiscale.ring.friction import Friction, FrictionState, weights_n
@@ -60,18 +60,22 @@ __all__ += ["AsBuilt", "FORCE_TOLERANCE_N", "Fill", "KernelLoad", "Relaxation", 
 #: Names of the energy parts, in the order of :attr:`Relaxation.parts`.
 PART_NAMES = ("bond", "hinge", "bending", "contact", "wall_contact", "friction", "pressure",
               "cord", "shear")
-#: Verlet skin of the wall-contact list, mm: candidates within ``t + skin``, listed again
-#: when a wall node has moved by more than half of it.
+#: Verlet skin of the contact lists, mm: wall-wall candidates within ``t + skin``, disk-wall
+#: pairs within ``R + skin`` of touching; listed again when a wall node or a disk has moved
+#: by more than half of it.
 WALL_SKIN_MM = 2.0
 
 
 # ----------------------------------------------------------------------- model
 @dataclass(frozen=True, eq=False)
 class WallContacts:
-    """A Verlet list of wall-wall contact candidates: (node, segment) pairs, and the
-    wall nodes' positions when it was made."""
+    """The Verlet lists of the walls' contacts: wall-wall candidates ((node, segment)
+    pairs), the disk-wall pairs within the skin (indices into
+    :attr:`RingModel.candidate_pairs`' second array), and the wall nodes' and disks'
+    positions when they were made."""
 
     pairs: np.ndarray
+    disk_walls: np.ndarray
     reference: np.ndarray
 
 
@@ -242,14 +246,19 @@ class RingModel:
         return self._arrays["pp"], self._arrays["pw"]
 
     def wall_contacts(self, x) -> WallContacts:
-        """The wall-contact candidates at ``x`` (empty when walls do not touch in this model)."""
-        x = np.ascontiguousarray(np.asarray(x, dtype=float).reshape(-1, 2)[: self.n_nodes])
+        """The contact lists at ``x`` (no wall-wall pairs where walls do not touch in this
+        model)."""
+        x = np.ascontiguousarray(np.asarray(x, dtype=float).reshape(-1, 2))
+        a = self._arrays
+        live = live_disk_walls(x, self.n_nodes, a["bonds"], a["pw"], a["radii"],
+                               0.5 * self.ring.wall_thickness, WALL_SKIN_MM)
+        reference = x[: self.n_nodes + self.n_disks].copy()
         if not self.as_built.wall_contact:
-            return WallContacts(np.zeros((0, 2), dtype=np.int64), x.copy())
+            return WallContacts(np.zeros((0, 2), dtype=np.int64), live, reference)
         offsets, neighbours = self.structure.node_neighbours
-        pairs = wall_pairs(x, self._arrays["bonds"], offsets, neighbours,
+        pairs = wall_pairs(reference[: self.n_nodes], a["bonds"], offsets, neighbours,
                            self.ring.wall_thickness + WALL_SKIN_MM)
-        return WallContacts(np.ascontiguousarray(pairs, dtype=np.int64), x.copy())
+        return WallContacts(np.ascontiguousarray(pairs, dtype=np.int64), live, reference)
 
     @cached_property
     def _substrate(self) -> tuple[np.ndarray, np.ndarray]:
@@ -303,13 +312,13 @@ class RingModel:
         free = np.ones(self.n_rows)
         free[np.asarray(load.fixed, dtype=np.int64)] = 0.0
         st = self.stiffness
-        move2 = (0.5 * WALL_SKIN_MM) ** 2 if self.as_built.wall_contact else np.inf
         return kern.RingSystem(
             self.n_nodes, a["bonds"], a["rest"], a["k_bond"], a["joints"], a["theta0"],
             a["k_joint"], self.structure.n_hinges, a["radii"], 0.5 * self.ring.wall_thickness,
-            a["pp"], a["eps_pp"], float(st.alpha), a["pw"], a["eps_pw"],
+            a["pp"], a["eps_pp"], float(st.alpha), a["pw"], contacts.disk_walls, a["eps_pw"],
             float(st.disk_wall_alpha), contacts.pairs, float(st.k_ww_n_per_mm),
-            float(self.ring.wall_thickness), contacts.reference, float(move2), a["outer"],
+            float(self.ring.wall_thickness), contacts.reference, (0.5 * WALL_SKIN_MM) ** 2,
+            a["outer"],
             float(load.p_h), float(load.tension),
             np.ascontiguousarray(load.nodes, dtype=np.int64),
             np.ascontiguousarray(load.forces, dtype=float).reshape(-1, 2),
@@ -338,9 +347,10 @@ class RingModel:
         system = self.system(load, contacts, history)
         u = kern.ring_energy_forces(x, f, *system)
         if system.parts[kern.REBUILD]:
-            raise ParameterError("the wall-contact list is stale for this state (a wall node "
-                                 f"moved more than {WALL_SKIN_MM / 2:g} mm since it was made); "
-                                 "list it again with model.wall_contacts(x)")
+            raise ParameterError(
+                "the contact lists are stale for this state (a wall node or disk moved more "
+                f"than {WALL_SKIN_MM / 2:g} mm since they were made); list them again with "
+                "model.wall_contacts(x)")
         return float(u), system.parts[: kern.N_PARTS].copy(), f
 
     # ------------------------------------------- relaxation, checks, Hessian

@@ -109,8 +109,9 @@ class Ramp:
     shear : ShearSetup or None
     ended : str
         Why the loading of a displacement-driven shear stopped: ``"force"`` (the reaction
-        reached its largest value), ``"displacement"`` (the largest travel) or
-        ``"collapse: ..."``; ``""`` for the other ramps.
+        reached its largest value), ``"displacement"`` (the largest travel),
+        ``"plateau"`` (with friction: the reaction stopped rising, the ring slides on its
+        sheet) or ``"collapse: ..."``; ``""`` for the other ramps.
     histories : tuple of FrictionState, or ()
         With friction: the history at every state.
     """
@@ -385,6 +386,12 @@ def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearS
 MAX_SHEAR_DISPLACEMENT_MM = 10.0
 #: Largest displacement step of a shear ramp with friction, mm.
 FRICTION_STEP_MM = 0.5
+#: With friction, the loading ends where a step's stiffness (its rise in reaction over its
+#: displacement) falls below this fraction of the first step's: the ring slides on its
+#: sheet at a nearly constant force (the 7-particle ring: 0.5-0.6 N from about 2 mm on),
+#: a plateau that more travel only lengthens (each of its steps costs 10^5-10^6 FIRE
+#: steps) and that the small-strain G does not read.
+PLATEAU_FRACTION = 0.02
 
 
 def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, steps: int,
@@ -396,7 +403,8 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
                           stability: bool = False, progress: bool = False, label: str = "",
                           max_steps: int = 2_000_000, fixed_cell: int = 0,
                           history: FrictionState | None = None,
-                          max_step_mm: float | None = None) -> Ramp:
+                          max_step_mm: float | None = None,
+                          plateau_fraction: float | None = None) -> Ramp:
     """A displacement-controlled shear ramp from the equilibrium ``x0`` under ``base``.
 
     The bottom cell's straight outer element is clamped at its place in ``x0``, the top
@@ -413,7 +421,10 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
     ramp's :meth:`Ramp.history`), carried through the ramp. ``max_step_mm`` caps the
     displacement step (default: none; :data:`FRICTION_STEP_MM` with friction, whose
     return mapping integrates the slip over a step: a ring sliding on its sheet at a
-    constant force would otherwise double its steps to millimetres).
+    constant force would otherwise double its steps to millimetres). ``plateau_fraction``
+    ends the loading where a step's stiffness falls below that fraction of the first
+    step's (``Ramp.ended = "plateau"``; default: none; :data:`PLATEAU_FRACTION` with
+    friction).
     """
     from multiscale.errors import ParameterError, RingCollapseError
 
@@ -423,6 +434,8 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
                              f"{max_displacement_mm!r}")
     setup = ShearSetup.at(model, x0, fixed_cell=fixed_cell, control="displacement")
     target = max_force_n / steps
+    if plateau_fraction is None and model.friction.active:
+        plateau_fraction = PLATEAU_FRACTION
     bar = None
     if progress:
         from tqdm import tqdm
@@ -472,6 +485,11 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
                 ended = "displacement"
                 break
             rise = force - records[-2].record.shear_force_n
+            first = records[1].record.shear_force_n / path[1]
+            if plateau_fraction is not None and len(path) > 2 and rise < (
+                    plateau_fraction * first * du):
+                ended = "plateau"
+                break
             du = float(np.clip(target * du / rise, 0.5 * du, 2.0 * du)) if rise > 0 else 2 * du
             if max_step_mm is not None:
                 du = min(du, max_step_mm)

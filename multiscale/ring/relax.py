@@ -149,7 +149,7 @@ def _minimise(model: RingModel, x, load: KernelLoad, tol: float, max_steps: int,
             system, x, v, f, scalars, params, tol, min(chunk, max_steps - done))
         done += int(n)
         if system.parts[kern.REBUILD]:
-            # a wall node moved half the skin: list the wall contacts again, go on
+            # a wall node or disk moved half the skin: list the contacts again, go on
             rebuilds += 1
             system = system._replace(**_listed(model.wall_contacts(x)))
             model.check(x, where=where)
@@ -173,6 +173,6 @@ def _minimise(model: RingModel, x, load: KernelLoad, tol: float, max_steps: int,
 
 
 def _listed(contacts) -> dict:
-    """The fields of a RingSystem that a new wall-contact list replaces."""
-    return {"ww": contacts.pairs, "x_ref": contacts.reference,
+    """The fields of a RingSystem that new contact lists replace."""
+    return {"ww": contacts.pairs, "pw_live": contacts.disk_walls, "x_ref": contacts.reference,
             "parts": np.zeros(kern.PARTS_BUFFER)}

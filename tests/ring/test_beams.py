@@ -53,7 +53,7 @@ def _pinned_beam(n, length_mm, ei_nmm2, ea_n, force_n):
     system = kern.RingSystem(
         n + 1, bonds, np.full(n, ell), np.full(n, ea_n / ell), joints,
         np.full(n - 1, np.pi), np.full(n - 1, ei_nmm2 / ell), 0, np.zeros(0), 1.0,
-        none2, np.zeros(0), 2.0, none2, np.zeros(0), 2.0, none2, 0.0, 2.0, x.copy(), np.inf,
+        none2, np.zeros(0), 2.0, none2, none, np.zeros(0), 2.0, none2, 0.0, 2.0, x.copy(), np.inf,
         none, 0.0, 0.0, np.array([n // 2], dtype=np.int64), np.array([[0.0, -force_n]]),
         x[[n // 2]].copy(), none, np.zeros((0, 2)), free, np.zeros(kern.PARTS_BUFFER))
     return x, system

@@ -46,7 +46,7 @@ def _system(walls_y, x, free, slide=(), force=(0.0, 0.0), mu=MU):
     return kern.RingSystem(
         n_nodes, bonds, np.full(n_walls, 100.0), np.full(n_walls, 1e5), none2.reshape(0, 3),
         np.zeros(0), np.zeros(0), 0, np.array([R]), HALF_T,
-        none2, np.zeros(0), 2.0, pw, np.full(n_walls, K_N * R**2), 2.0,
+        none2, np.zeros(0), 2.0, pw, np.arange(n_walls), np.full(n_walls, K_N * R**2), 2.0,
         none2, 0.0, 2.0, x[:n_nodes].copy(), np.inf, none, 0.0, 0.0,
         np.array([n_nodes], dtype=np.int64), np.array([force], dtype=float),
         x[[n_nodes]].copy(), slide, np.tile([1.0, 0.0], (len(slide), 1)), free,
@@ -70,10 +70,10 @@ def _update(system, x):
     new_pw = np.zeros_like(system.ut_pw)
     stored, lost = friction_forces(
         x, np.zeros_like(x), system.n_nodes, system.rot0, system.radii, system.half_t,
-        system.bonds, system.pp, system.eps_pp, system.alpha_pp, system.pw, system.eps_pw,
-        system.alpha_pw, system.mu_pp, system.mu_pw, system.kappa, system.x0, system.ut_pp,
-        system.ut_pw, system.sub_cap, system.sub_k, system.anchor, True, system.ut_pp, new_pw,
-        system.anchor)
+        system.bonds, system.pp, system.eps_pp, system.alpha_pp, system.pw, system.pw_live,
+        system.eps_pw, system.alpha_pw, system.mu_pp, system.mu_pw, system.kappa, system.x0,
+        system.ut_pp, system.ut_pw, system.sub_cap, system.sub_k, system.anchor, True,
+        system.ut_pp, new_pw, system.anchor)
     return new_pw, stored, lost
 
 
@@ -173,9 +173,9 @@ def test_friction_forces_conserve_momentum_and_angular_momentum():
     sy = model.system(KernelLoad(), model.wall_contacts(x), history)
     f_fric = np.zeros_like(x)
     friction_forces(x, f_fric, sy.n_nodes, sy.rot0, sy.radii, sy.half_t, sy.bonds, sy.pp,
-                    sy.eps_pp, sy.alpha_pp, sy.pw, sy.eps_pw, sy.alpha_pw, sy.mu_pp, sy.mu_pw,
-                    sy.kappa, sy.x0, sy.ut_pp, sy.ut_pw, sy.sub_cap, sy.sub_k, sy.anchor, False,
-                    sy.ut_pp, sy.ut_pw, sy.anchor)
+                    sy.eps_pp, sy.alpha_pp, sy.pw, sy.pw_live, sy.eps_pw, sy.alpha_pw, sy.mu_pp,
+                    sy.mu_pw, sy.kappa, sy.x0, sy.ut_pp, sy.ut_pw, sy.sub_cap, sy.sub_k,
+                    sy.anchor, False, sy.ut_pp, sy.ut_pw, sy.anchor)
     n = model.n_nodes + model.n_disks
     arcs = f_fric[n:].reshape(-1)[: model.n_disks]
     assert np.abs(arcs).max() > 1.0  # the springs do pull
