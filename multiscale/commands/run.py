@@ -21,7 +21,7 @@ def register(subparsers, common) -> None:
         "run", parents=[common], help="the main job: the 7-particle ring under bulk and shear",
         description="The default study: the ring with the densest 7-disk packing in every "
                     "cell, a reduced ensemble of 2 as-built realisations (both sheared, one "
-                    "task each), a 30-step cord ramp (loading and unloading) and shear "
+                    "task each), a 20-step cord ramp (loading and unloading) and shear "
                     "ramps at 5 pressures; prints P/E, B/E, G/E, G/B (ensemble means ± "
                     "standard deviations), the verdict on the paper's trends, the caveats "
                     "and where the figures are.")

@@ -80,6 +80,44 @@ class Relaxation:
 BEAM_DT_MAX = 1.8
 
 
+#: With friction, FIRE's time scale is the largest curvature measured at the start of
+#: each relaxation (power iteration on finite differences of the forces) times this
+#: margin, if that is below the bound: the bound counts 6 disk-disk and 3 disk-wall
+#: contacts per disk, each with its tangential spring (1 + 2 kappa times the normal
+#: term), 17 times the measured curvature of the 7-particle ring in shear; a contact
+#: that forms or stiffens within the step is covered by the margin, and a run that still
+#: oscillates falls back to the safe step.
+CURVATURE_MARGIN = 2.0
+#: Power iterations of that measurement (a relative accuracy of a few per cent).
+CURVATURE_ITERATIONS = 30
+
+
+def curvature_rate(model: RingModel, system, x) -> float:
+    """FIRE's curvature scale for ``model`` at ``x`` (N/mm per unit mass): the Gershgorin
+    bound, or with friction ``CURVATURE_MARGIN`` times the largest curvature measured
+    there if that is smaller."""
+    bound = model.stiffest_rate()
+    if not model.friction.active:
+        return bound
+    rng = np.random.default_rng(0)
+    v = rng.normal(size=x.shape)
+    step = 1e-7
+    lam = 0.0
+    fp, fm = np.zeros_like(x), np.zeros_like(x)
+    for _ in range(CURVATURE_ITERATIONS):
+        v /= np.linalg.norm(v)
+        fp[:] = 0.0
+        fm[:] = 0.0
+        kern.ring_energy_forces(x + step * v, fp, *system)
+        kern.ring_energy_forces(x - step * v, fm, *system)
+        hv = (fm - fp) / (2.0 * step)
+        lam = float(np.linalg.norm(hv))
+        if lam == 0.0 or system.parts[kern.REBUILD]:
+            return bound
+        v = hv
+    return min(bound, CURVATURE_MARGIN * lam)
+
+
 #: FIRE's parameters of the hinged-bar model, and the fall-back of the beam model.
 SAFE_FIRE = FireParams(dt=0.1, dt_max_factor=10.0)
 
@@ -138,11 +176,12 @@ def _minimise(model: RingModel, x, load: KernelLoad, tol: float, max_steps: int,
     """The chunked FIRE run of :func:`relax` with the given parameters."""
     x = np.ascontiguousarray(x, dtype=float).reshape(-1, 2).copy()
     v = np.zeros_like(x)
-    dt = fire.dt / math.sqrt(model.stiffest_rate())
-    scalars = fire.initial_scalars(dt)
-    params = fire.kernel_params()
     f = np.zeros_like(x)
     system = model.system(load, model.wall_contacts(x), history)
+    rate = model.stiffest_rate() if fire == SAFE_FIRE else curvature_rate(model, system, x)
+    dt = fire.dt / math.sqrt(rate)
+    scalars = fire.initial_scalars(dt)
+    params = fire.kernel_params()
     done, rebuilds = 0, 0
     while True:
         energy, n, status, fmax, scalars = kern.ring_fire(

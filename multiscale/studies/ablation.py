@@ -29,7 +29,8 @@ from multiscale.ring.structure import AsBuilt
 from multiscale.studies._checks import slug
 from multiscale.studies.analysis import bulk_curve, fit_shear, shear_curve
 
-__all__ = ["VARIANTS", "Variant", "markdown_table", "measure", "run_ablation"]
+__all__ = ["ABLATION_VERSION", "VARIANTS", "Variant", "markdown_table", "measure",
+           "measure_variant", "run_ablation"]
 
 log = logging.getLogger(__name__)
 
@@ -125,30 +126,61 @@ def measure(model: RingModel, pressures_mpa=(0.01, 0.04), load: str = "cord",
     return rows
 
 
-def run_ablation(out, variants=VARIANTS, progress: bool = False, **settings) -> dict:
-    """Every variant's rows, reusing ``OUT/<name>.json`` written by an earlier run."""
+#: Version of the table's recipe, part of every variant's key (2: a frictional shear
+#: ends on its plateau, :data:`multiscale.ring.ramp.PLATEAU_FRACTION`).
+ABLATION_VERSION = 2
+
+
+def _key(variant: Variant, settings: dict) -> dict:
+    return {"variant": variant.name, "version": ABLATION_VERSION,
+            "settings": {k: list(x) if isinstance(x, tuple) else x for k, x in settings.items()}}
+
+
+def measure_variant(out, variant: Variant, settings: dict) -> list[dict]:
+    """Measure one variant and write ``OUT/<slug>.json`` (a task of the executors)."""
+    model = build(variant)
+    rows = measure(model, load=variant.load, **settings)
+    write_json_atomic(Path(out) / f"{slug(variant.name)}.json",
+                      {"key": _key(variant, settings), "rows": rows, "model": model.describe()})
+    return rows
+
+
+def run_ablation(out, variants=VARIANTS, progress: bool = False, workers: int = 1,
+                 **settings) -> dict:
+    """Every variant's rows, reusing ``OUT/<name>.json`` written by an earlier run with the
+    same settings; the others measured on ``workers`` local processes (one variant a
+    task: the rows do not depend on the number of workers)."""
+    from multiscale.parallel import make_executor
+
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    table = {}
-    iterator = variants
-    if progress:
-        from tqdm import tqdm
-
-        iterator = tqdm(variants, desc="ablation", unit="variant")
-    for v in iterator:
+    table: dict = {}
+    todo = []
+    for v in variants:
         path = out / f"{slug(v.name)}.json"
-        key = {"variant": v.name, "settings": {k: list(x) if isinstance(x, tuple) else x
-                                                for k, x in settings.items()}}
         if path.exists():
             data = json.loads(path.read_text(encoding="utf-8"))
-            if data.get("key") == key:
+            if data.get("key") == _key(v, settings):
                 table[v.name] = data["rows"]
                 continue
-        model = build(v)
-        rows = measure(model, load=v.load, **settings)
-        write_json_atomic(path, {"key": key, "rows": rows, "model": model.describe()})
-        table[v.name] = rows
-    return table
+        todo.append(v)
+    bar = None
+    if progress and todo:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(todo), desc="ablation", unit="variant")
+    executor = make_executor(min(workers, max(len(todo), 1)))
+    try:
+        for i, rows in executor.map_unordered(measure_variant,
+                                              ((out, v, settings) for v in todo)):
+            table[todo[i].name] = rows
+            if bar is not None:
+                bar.update(1)
+    finally:
+        executor.close()
+        if bar is not None:
+            bar.close()
+    return {v.name: table[v.name] for v in variants}
 
 
 def markdown_table(table: dict) -> str:

@@ -621,20 +621,21 @@ def read_study(path: str | Path) -> StudySpec:
 
 def default_study(fill: str = "studies/packings/N7/packings.json:0",
                   quick: bool = False, friction: Friction | None = None) -> StudySpec:
-    """The main job: the 7-particle ring with friction, a 30-step cord ramp (up and down,
+    """The main job: the 7-particle ring with friction, a 20-step cord ramp (up and down,
     through the shear pressures) and shear at 5 pressures (loading only: the G fit reads
-    the loading branch; at most 4 mm of travel).
+    the loading branch; at most 2 mm of travel).
 
     A reduced ensemble (:data:`MAIN_JOB_REALISATIONS`: 2 realisations, both sheared,
     one task each on 2 workers). ``quick``: one realisation, 10 bulk steps and shear at
     2 pressures with 6 steps and 1 mm of travel (for tests). ``friction``: default
     :class:`Friction` (``Friction.none()``: the frictionless ring, ``run --frictionless``).
     """
-    # the frictional ring slides on its sheet below 2 N: 4 mm of travel (a strain of
-    # about 0.03) covers the paper's G fits and keeps the job to minutes
+    # the frictional ring slides on its sheet at about 0.5 N from 1-2 mm of travel on (the
+    # loading ends on that plateau): 2 mm (a strain of about 0.014) covers the small-strain
+    # G and keeps the job under 5 minutes
     shear = ShearSpec(pressures_mpa=(0.01, 0.02, 0.03, 0.045, 0.06), unload=False,
-                      max_displacement_mm=4.0)
-    bulk = BulkSpec(steps=30)
+                      max_displacement_mm=2.0)
+    bulk = BulkSpec(steps=20)
     realisations = MAIN_JOB_REALISATIONS
     if quick:
         bulk = dataclasses.replace(bulk, steps=10)

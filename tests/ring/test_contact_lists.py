@@ -119,3 +119,23 @@ def test_a_frictional_shear_ends_where_its_reaction_stops_rising():
     first = f[1] / u[1]
     assert f[-1] - f[-2] < PLATEAU_FRACTION * first * (u[-1] - u[-2])
     assert np.all(np.diff(f)[:-1] >= PLATEAU_FRACTION * first * np.diff(u)[:-1])
+
+
+def test_the_frictional_time_scale_is_the_measured_curvature_with_its_margin():
+    """Frictionless models keep the Gershgorin bound (bit for bit part 1); with friction
+    the power iteration finds the largest eigenvalue of the Hessian (within 5 %) and FIRE
+    uses CURVATURE_MARGIN times it, far below the bound."""
+    from multiscale.ring.relax import CURVATURE_MARGIN, curvature_rate
+
+    plain = RingModel.build(Ring(), N7)
+    x = plain.initial_state()
+    load = kernel_load(plain, Load(cord_tension_n=20.0))
+    assert curvature_rate(plain, plain.system(load, plain.wall_contacts(x)), x) == (
+        plain.stiffest_rate())
+    model = RingModel.build(Ring(), N7, friction=Friction())
+    x, history = _pressed(model)
+    system = model.system(load, model.wall_contacts(x), history)
+    lam = np.linalg.eigvalsh(model.stiffness_matrix(x, load, 1e-7, history=history))
+    rate = curvature_rate(model, system, x)
+    assert rate / CURVATURE_MARGIN == pytest.approx(np.abs(lam).max(), rel=0.05)
+    assert rate < 0.5 * model.stiffest_rate()
