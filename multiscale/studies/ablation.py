@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from multiscale.calibration import PLA_YOUNGS_MPA
 from multiscale.io.json import write_json_atomic
 from multiscale.ring import Fill, Friction, RingModel, bulk_loads, quasi_static
 from multiscale.ring.calibrated import StiffnessChoice
@@ -66,6 +67,10 @@ VARIANTS = (
     Variant("hinges 2 x k_theta", k_theta_factor=2.0),
     Variant("linear contacts", stiffness=(("contact_law", "linear"),)),
     Variant("pressure instead of cord", load="pressure"),
+    # a what-if, not a physical variant of the print: the ring's walls and hinges ten
+    # times softer than its disks (E_w = E / 10), whether loaded disks change the trends
+    Variant("what if: walls and hinges 10 x softer", stiffness=(
+        ("wall_youngs_modulus_mpa", PLA_YOUNGS_MPA / 10),)),
 )
 
 

@@ -133,8 +133,9 @@ def test_a_configuration_overrides_the_study_settings(tmp_path):
 def test_the_defaults_are_those_of_the_spec():
     main_job = default_study()
     conf = main_job.configurations[0]
-    # the main job: a 30-step cord ramp, shear at 5 pressures, loading only
-    assert conf.bulk == BulkSpec(steps=30) and not conf.shear.unload
+    # the main job: a 20-step cord ramp, shear at 5 pressures to 2 mm, loading only
+    assert conf.bulk == BulkSpec(steps=20) and not conf.shear.unload
+    assert conf.shear.max_displacement_mm == 2.0 and main_job.friction.active
     assert conf.shear.pressures_mpa == (0.01, 0.02, 0.03, 0.045, 0.06)
     assert conf.shear.force_window_n == (2.0, 10.0) and main_job.force_tolerance_n == 1e-6
     assert conf.realisations == RealisationsSpec(bulk=2, shear=2)  # a reduced ensemble
