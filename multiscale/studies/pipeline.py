@@ -94,7 +94,7 @@ def run_study(spec: StudySpec, out, progress: bool = False, workers: int | None 
     t0 = time.perf_counter()
     models = build_models(spec)  # realisation 0 of every configuration: fails before work
     out.mkdir(parents=True, exist_ok=True)
-    tasks = task_order(spec)
+    tasks = task_order(spec, [m.n_rows for m in models])
     if scheduler is None:  # no more local workers than tasks
         import os
 

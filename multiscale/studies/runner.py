@@ -245,14 +245,18 @@ def run_realisation(spec: StudySpec, index: int, realisation: int, out,
                           reused, model.as_built.to_dict())
 
 
-def task_order(spec: StudySpec) -> list[tuple[int, int]]:
+def task_order(spec: StudySpec, rows=None) -> list[tuple[int, int]]:
     """``(configuration index, realisation)`` of every task, the longest first.
 
-    The longest-first order shortens the wall time on several workers (the last task
-    to start is a short one); the results never depend on it, they are put back in
-    the spec's order and realisation order by their index.
+    A task's length is its number of load steps times, where given, the rows of its
+    configuration's model (``rows``, one per configuration: a step's cost grows with
+    them, the 25-particle ring's is several times the 7-particle ring's). The
+    longest-first order shortens the wall time on several workers (the last task to
+    start is a short one); the results never depend on it, they are put back in the
+    spec's order and realisation order by their index.
     """
-    tasks = [(i, k) for i, c in enumerate(spec.configurations)
-             for k in range(c.realisations.bulk)]
-    return sorted(tasks, key=lambda t: -realisation_load_steps(spec.configurations[t[0]],
-                                                               t[1]))
+    confs = spec.configurations
+    weight = [1.0] * len(confs) if rows is None else [float(r) for r in rows]
+    tasks = [(i, k) for i, c in enumerate(confs) for k in range(c.realisations.bulk)]
+    return sorted(tasks, key=lambda t: -realisation_load_steps(confs[t[0]], t[1])
+                  * weight[t[0]])

@@ -118,3 +118,16 @@ def test_a_rerun_reads_every_ramp_back(tiny):
     again = run_study(spec, serial.out, workers=1)
     assert again.reused == spec.n_ramps() == 3
     assert (serial.out / "table.csv").read_text() == before
+
+
+def test_the_heaviest_tasks_start_first():
+    """By load steps, sheared realisations (7 steps here) before the others (3); with the
+    rows of each configuration's model as weights, a configuration four times heavier
+    goes first, even its unsheared realisation (3 x 400 > 7 x 100)."""
+    from multiscale.studies.runner import task_order
+
+    two = dict(TINY, configuration=[{"name": "small", "fill": "disk:45"},
+                                    {"name": "large", "fill": "disk:44"}])
+    spec = StudySpec.from_mapping(two, source="two")
+    assert task_order(spec) == [(0, 0), (1, 0), (0, 1), (1, 1)]
+    assert task_order(spec, rows=[100, 400]) == [(1, 0), (1, 1), (0, 0), (0, 1)]
