@@ -321,6 +321,9 @@ class ConfigurationAnalysis:
     common_compression : CompressionFraction or None
         On the bins shared by the ensemble (0 to the bulk ramp's ``max_pressure_mpa``),
         averaged over the realisations in :mod:`multiscale.studies.ensemble`.
+    sheet_plateau_n : float or None
+        With the sheet's drag: the hand estimate of the reaction at which the ring slides
+        on its sheet (:func:`sheet_plateau_n`), N.
     """
 
     name: str
@@ -336,6 +339,7 @@ class ConfigurationAnalysis:
     realisation: int = 0
     seed: int = 0
     common_compression: CompressionFraction | None = None
+    sheet_plateau_n: float | None = None
 
     @property
     def sheared(self) -> bool:
@@ -402,4 +406,22 @@ def analyse_configuration(run: RealisationRun) -> ConfigurationAnalysis:
     estimates = hand_estimates(model.ring, model.stiffness, model.radii_mm, model.disk_cells)
     return ConfigurationAnalysis(run.name, e, bc, curves, fits, tuple(window), rows,
                                  compression, trends, estimates, run.realisation, run.seed,
-                                 common)
+                                 common, sheet_plateau_n(model))
+
+
+def sheet_plateau_n(model: RingModel) -> float | None:
+    r"""The reaction at which the sheared ring slides on its sheet, N (None without the
+    sheet's drag).
+
+    Hand estimate: the ring turns rigidly about its clamp and every part drags with
+    :math:`\mu_s W_i` at its distance from the clamp; for parts spread evenly over a
+    circle of radius R through the clamp the mean distance is :math:`4R/\pi`, and the
+    grip pulls at the arm 2R: :math:`F = \mu_s W (4R/\pi)/(2R) = (2/\pi) \mu_s W`.
+    """
+    from multiscale.ring.friction import weights_n
+
+    fr = model.friction
+    if not fr.active or fr.substrate_mu <= 0.0:
+        return None
+    nodes, disks = weights_n(model, fr.infill)
+    return 2.0 / math.pi * fr.substrate_mu * float(nodes.sum() + disks.sum())

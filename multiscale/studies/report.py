@@ -287,10 +287,23 @@ def _estimate_lines(confs) -> list[str]:
                          "the load at the lowest pressure: ring_estimate (the disk path in "
                          "parallel with the empty ring) is the estimate; a single path "
                          "(hoops, one beam, the contact chain) bounds it.")
-        lines.append(f"- {c.name}: G is set by the hinges of a ring that is not jammed "
-                     "(shear_estimate, a homogeneous-shear estimate, to a factor of about "
-                     "2); the frictionless ring turns on its hinges rather than shearing "
-                     "its cells, which the estimate does not follow.")
+        plateau = c.first.sheet_plateau_n
+        if plateau is None:
+            lines.append(f"- {c.name}: G is set by the hinges of a ring that is not jammed "
+                         "(shear_estimate, a homogeneous-shear estimate, to a factor of "
+                         "about 2); the frictionless ring turns on its hinges rather than "
+                         "shearing its cells, which the estimate does not follow.")
+            continue
+        tops = [float(np.max(r.shears[0].force_n)) for r in c.sheared if r.shears]
+        top = f"{np.mean(tops):.3g} N" if tops else "not measured"
+        lines.append(f"- {c.name}: G is set by the sheet's drag, not by the hinges "
+                     "(shear_estimate counts the hinges only): the ring slides on its "
+                     f"sheet, the largest reaction at the lowest pressure is {top} (mean "
+                     "of the sheared realisations) against the hand estimate of the "
+                     "sliding ring, (2/pi) mu_s W = "
+                     f"{plateau:.3g} N (the ring turning about its clamp, its weight "
+                     "dragged at a mean arm 4R/pi, pulled at 2R); G is the small-strain "
+                     "slope of the drag's stick springs and the hinges up to half of it.")
     return lines
 
 

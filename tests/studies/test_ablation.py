@@ -2,6 +2,8 @@
 
 import json
 
+import pytest
+
 from multiscale.studies.ablation import VARIANTS, markdown_table, run_ablation
 
 # a small table: one pressure, a 4-step cord ramp to 0.02 MPa, shear to 0.3 mm
@@ -27,3 +29,19 @@ def test_the_sheet_carries_the_small_strain_shear_and_the_table_resumes(tmp_path
     assert [f.stat().st_mtime_ns for f in files] == stamps
     text = markdown_table(table)
     assert text.count("\n") == 4 and "no substrate drag" in text
+
+
+def test_the_sliding_rings_hand_estimate_is_its_drag_over_the_arms():
+    """(2/pi) mu_s W for the 7-particle ring: mu_s W is the paper's 1 N, so 2/pi N; none
+    without the sheet's drag."""
+    import math
+    from dataclasses import replace
+
+    from multiscale.ring import Friction, RingModel
+    from multiscale.studies.analysis import sheet_plateau_n
+
+    model = RingModel.build(fill="studies/packings/N7/packings.json:0", friction=Friction())
+    assert sheet_plateau_n(model) == pytest.approx(2.0 / math.pi, rel=0.01)
+    assert sheet_plateau_n(RingModel.build(fill="empty")) is None
+    dry = RingModel.build(fill="empty", friction=replace(Friction(), substrate_mu=0.0))
+    assert sheet_plateau_n(dry) is None
