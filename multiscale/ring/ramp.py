@@ -111,7 +111,9 @@ class Ramp:
         Why the loading of a displacement-driven shear stopped: ``"force"`` (the reaction
         reached its largest value), ``"displacement"`` (the largest travel),
         ``"plateau"`` (with friction: the reaction stopped rising, the ring slides on its
-        sheet) or ``"collapse: ..."``; ``""`` for the other ramps.
+        sheet), ``"collapse: ..."`` or ``"not converged: ..."`` (a step FIRE did not
+        bring to the tolerance: the loading ends at the last converged state); ``""``
+        for the other ramps.
     histories : tuple of FrictionState, or ()
         With friction: the history at every state.
     """
@@ -417,16 +419,17 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
     first state (u = 0) is recorded too. A step in which the ring collapses (a cell
     folds: the frictionless ring is a mechanism in shear) ends the loading branch there:
     it is logged, the ramp unloads from the last converged state, and
-    ``Ramp.ended`` says so. With friction, ``history`` is the friction's at ``x0`` (a bulk
-    ramp's :meth:`Ramp.history`), carried through the ramp. ``max_step_mm`` caps the
-    displacement step (default: none; :data:`FRICTION_STEP_MM` with friction, whose
-    return mapping integrates the slip over a step: a ring sliding on its sheet at a
-    constant force would otherwise double its steps to millimetres). ``plateau_fraction``
-    ends the loading where a step's stiffness falls below that fraction of the first
-    step's (``Ramp.ended = "plateau"``; default: none; :data:`PLATEAU_FRACTION` with
-    friction).
+    ``Ramp.ended`` says so; so does a step that FIRE cannot bring to the tolerance (a
+    frictional ring creeping on its plateau). With friction, ``history`` is the
+    friction's at ``x0`` (a bulk ramp's :meth:`Ramp.history`), carried through the ramp.
+    ``max_step_mm`` caps the displacement step (default: none; :data:`FRICTION_STEP_MM` with
+    friction, whose return mapping integrates the slip over a step: a ring sliding on its
+    sheet at a constant force would otherwise double its steps to millimetres).
+    ``plateau_fraction`` ends the loading where a step's stiffness falls below that fraction
+    of the first step's (``Ramp.ended = "plateau"``; default: none; :data:`PLATEAU_FRACTION`
+    with friction).
     """
-    from multiscale.errors import ParameterError, RingCollapseError
+    from multiscale.errors import ConvergenceError, ParameterError, RingCollapseError
 
     if max_force_n <= 0 or steps < 1 or max_displacement_mm <= 0:
         raise ParameterError(f"shear needs max_force_n > 0, steps >= 1 and "
@@ -471,8 +474,9 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
         while True:
             try:
                 step = advance(u + du)
-            except RingCollapseError as exc:
-                ended = f"collapse: {exc}"
+            except (RingCollapseError, ConvergenceError) as exc:
+                what = "collapse" if isinstance(exc, RingCollapseError) else "not converged"
+                ended = f"{what}: {exc}"
                 log.warning("%s: the loading stops at u = %.4g mm (%s)", label or "shear", u,
                             exc)
                 break

@@ -139,3 +139,16 @@ def test_the_frictional_time_scale_is_the_measured_curvature_with_its_margin():
     rate = curvature_rate(model, system, x)
     assert rate / CURVATURE_MARGIN == pytest.approx(np.abs(lam).max(), rel=0.05)
     assert rate < 0.5 * model.stiffest_rate()
+
+
+def test_a_shear_step_that_does_not_converge_ends_the_loading_there():
+    """A step FIRE cannot bring to the tolerance (here: a step limit of 3000) ends the
+    loading branch at the last converged state, recorded, instead of failing the ramp."""
+    ring = Ring()
+    model = RingModel.build(ring, N7, friction=Friction())
+    load = Load(cord_tension_n=0.01 * ring.outer_radius * ring.height)
+    start = model.relax(model.initial_state(), kernel_load(model, load))
+    ramp = shear_by_displacement(model, start.x, load, 12.0, 12, unload=False,
+                                 history=start.history, max_steps=3000)
+    assert ramp.ended.startswith("not converged: ") and "3000 steps" in ramp.ended
+    assert len(ramp.steps) == 1 and ramp.steps[0].shear_displacement_imposed_mm == 0.0
