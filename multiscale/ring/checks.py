@@ -23,8 +23,8 @@ from multiscale.ring.loads import NO_LOAD, KernelLoad
 if TYPE_CHECKING:
     from multiscale.ring.model import RingModel
 
-__all__ = ["ESCAPE_AMPLITUDE_MM", "MAX_ESCAPES", "check_state", "stiffness_matrix",
-           "unstable_mode"]
+__all__ = ["ESCAPE_AMPLITUDE_MM", "MAX_ESCAPES", "check_state", "stale_lists_error",
+           "stiffness_matrix", "unstable_mode"]
 
 
 def check_state(model: RingModel, x, where: str = "", max_overlap: float = 0.5) -> None:
@@ -61,6 +61,16 @@ def check_state(model: RingModel, x, where: str = "", max_overlap: float = 0.5) 
                 f"(overlap {over:.3g} of its radius, allowed {max_overlap:g})")
 
 
+def stale_lists_error() -> ParameterError:
+    """The error for contact lists used at a state they no longer cover."""
+    from multiscale.ring.model import WALL_SKIN_MM
+
+    return ParameterError(
+        "the contact lists are stale for this state (a wall node or disk moved more than "
+        f"{WALL_SKIN_MM / 2:g} mm since they were made); list them again with "
+        "model.wall_contacts(x)")
+
+
 def stiffness_matrix(model: RingModel, x, load: KernelLoad = NO_LOAD, step_mm: float = 1e-6,
                      dofs=None, contacts=None, history=None) -> np.ndarray:
     """The Hessian of the total potential by central differences of the compiled forces.
@@ -80,8 +90,7 @@ def stiffness_matrix(model: RingModel, x, load: KernelLoad = NO_LOAD, step_mm: f
     h, stale = kern.ring_hessian(model.system(load, contacts, history), x,
                                  np.ascontiguousarray(keep, dtype=np.int64), float(step_mm))
     if stale:
-        raise ParameterError("the contact lists are stale for this state; list them again "
-                             "with model.wall_contacts(x)")
+        raise stale_lists_error()
     return 0.5 * (h + h.T)
 
 

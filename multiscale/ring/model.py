@@ -43,7 +43,7 @@ from multiscale.geometry import Ring
 from multiscale.geometry.polygon import polygon_area
 from multiscale.ring import _kernels as kern
 from multiscale.ring._wall_contact import live_disk_walls, wall_pairs
-from multiscale.ring.checks import check_state, stiffness_matrix
+from multiscale.ring.checks import check_state, stale_lists_error, stiffness_matrix
 from multiscale.ring.fill import Fill, fill_disks, packing_on_cell
 from multiscale.ring.friction import Friction, FrictionState, weights_n
 from multiscale.ring.loads import NO_LOAD, KernelLoad
@@ -347,10 +347,7 @@ class RingModel:
         system = self.system(load, contacts, history)
         u = kern.ring_energy_forces(x, f, *system)
         if system.parts[kern.REBUILD]:
-            raise ParameterError(
-                "the contact lists are stale for this state (a wall node or disk moved more "
-                f"than {WALL_SKIN_MM / 2:g} mm since they were made); list them again with "
-                "model.wall_contacts(x)")
+            raise stale_lists_error()
         return float(u), system.parts[: kern.N_PARTS].copy(), f
 
     # ------------------------------------------- relaxation, checks, Hessian

@@ -489,9 +489,9 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
                 ended = "displacement"
                 break
             rise = force - records[-2].record.shear_force_n
-            first = records[1].record.shear_force_n / path[1]
+            # the first step's stiffness: its reaction over its displacement
             if plateau_fraction is not None and len(path) > 2 and rise < (
-                    plateau_fraction * first * du):
+                    plateau_fraction * records[1].record.shear_force_n / path[1] * du):
                 ended = "plateau"
                 break
             du = float(np.clip(target * du / rise, 0.5 * du, 2.0 * du)) if rise > 0 else 2 * du
