@@ -96,9 +96,93 @@ def _coulomb(u, kt, cap):
 
 
 @njit(cache=True)
+def contact_start(x0, n_nodes, radii, half_t, bonds, pp, eps_pp, alpha_pp, pw, eps_pw,
+                  alpha_pw, kappa):
+    """``(start_pp (P, 2), start_pw (Q, 2))``: every candidate contact's tangential
+    stiffness and normal force at the step's start ``x0``, rows ``(k_t, F_n^0)``, or
+    ``(-1, 0)`` where the pair does not touch there.
+
+    They are constants of the step (see the module): computed once when a relaxation
+    starts, not at every force evaluation.
+    """
+    start_pp = np.empty((pp.shape[0], 2))
+    for c in range(pp.shape[0]):
+        p, q = pp[c, 0], pp[c, 1]
+        j, k = n_nodes + p, n_nodes + q
+        d0x = x0[j, 0] - x0[k, 0]
+        d0y = x0[j, 1] - x0[k, 1]
+        sigma = radii[p] + radii[q]
+        r0 = np.sqrt(d0x * d0x + d0y * d0y)
+        if r0 >= sigma:
+            start_pp[c, 0] = -1.0
+            start_pp[c, 1] = 0.0
+            continue
+        xi0 = 1.0 - r0 / sigma
+        start_pp[c, 0] = kappa * repulsive_stiffness(xi0, eps_pp[c], sigma, alpha_pp)
+        start_pp[c, 1] = repulsive_contact(xi0, eps_pp[c], sigma, alpha_pp)[1]
+    start_pw = np.empty((pw.shape[0], 2))
+    for c in range(pw.shape[0]):
+        d_ = pw[c, 0]
+        rad = radii[d_]
+        gap0 = disk_wall(x0, n_nodes + d_, x0, bonds, pw[c, 1], half_t)[6]
+        if gap0 >= rad:
+            start_pw[c, 0] = -1.0
+            start_pw[c, 1] = 0.0
+            continue
+        xi0 = 1.0 - gap0 / rad
+        start_pw[c, 0] = kappa * repulsive_stiffness(xi0, eps_pw[c], rad, alpha_pw)
+        start_pw[c, 1] = repulsive_contact(xi0, eps_pw[c], rad, alpha_pw)[1]
+    return start_pp, start_pw
+
+
+@njit(cache=True, inline="always")
+def disk_wall_friction(x, f, c, j, d_, a, b, s, dx, dy, dist, gap, rot0, radii, half_t,
+                       eps_pw, alpha_pw, mu_pw, x0, ut_pw, start_pw, update, new_ut_pw):
+    """The tangential spring of disk-wall pair ``c`` (disk ``d_`` at row ``j``) whose
+    geometry at ``x`` (:func:`multiscale.dem.potentials.disk_wall`: segment a-b,
+    parameter ``s``, normal ``(dx, dy)`` of length ``dist``, ``gap``) is given: its
+    forces added to ``f``; returns ``(stored energy, dissipation)``.
+
+    Shared by :func:`friction_forces` and the normal-contact loop of
+    :func:`multiscale.ring._kernels.ring_energy_forces`, which has the geometry at hand.
+    """
+    rad = radii[d_]
+    kt, fn0 = start_pw[c, 0], start_pw[c, 1]
+    if gap >= rad or dist == 0.0 or kt < 0.0:
+        if update:
+            new_ut_pw[c] = 0.0
+        return 0.0, 0.0
+    fn = repulsive_contact(1.0 - gap / rad, eps_pw[c], rad, alpha_pw)[1]
+    tx, ty = -dy / dist, dx / dist
+    ex, ey = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
+    e0x, e0y = x0[b, 0] - x0[a, 0], x0[b, 1] - x0[a, 1]
+    turn = np.arctan2(e0x * ey - e0y * ex, e0x * ex + e0y * ey)
+    wx = (1.0 - s) * (x[a, 0] - x0[a, 0]) + s * (x[b, 0] - x0[b, 0])
+    wy = (1.0 - s) * (x[a, 1] - x0[a, 1]) + s * (x[b, 1] - x0[b, 1])
+    # lever arm: the disk's centre to the wall's face
+    arm = gap / rad
+    du = ((x[j, 0] - x0[j, 0] - wx) * tx + (x[j, 1] - x0[j, 1] - wy) * ty
+          - arm * (_arc(x, rot0, d_) - _arc(x0, rot0, d_)) - half_t * turn)
+    ft, elastic, lost = _coulomb(ut_pw[c] + du, kt, mu_pw * min(fn, fn0))
+    add_wall_force(f, j, f, a, b, s, -ft * tx, -ft * ty)
+    _add_arc(f, rot0, d_, arm * ft)
+    # the force acts on the wall's face, t/2 off its centre-line: a couple ft t/2 on the
+    # segment, d(turn)/dx_b = (-e_y, e_x) / |e|^2
+    m = ft * half_t / (ex * ex + ey * ey)
+    f[b, 0] -= m * ey
+    f[b, 1] += m * ex
+    f[a, 0] += m * ey
+    f[a, 1] -= m * ex
+    if update:
+        new_ut_pw[c] = elastic
+    return 0.5 * kt * elastic * elastic, lost
+
+
+@njit(cache=True)
 def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha_pp,
                     pw, pw_live, eps_pw, alpha_pw, mu_pp, mu_pw, kappa, x0, ut_pp, ut_pw,
-                    sub_cap, sub_k, anchor, update, new_ut_pp, new_ut_pw, new_anchor):
+                    sub_cap, sub_k, anchor, start_pp, start_pw, walls, update, new_ut_pp,
+                    new_ut_pw, new_anchor):
     """Friction forces at ``x`` added to ``f``; returns ``(stored energy, dissipation)``.
 
     Parameters
@@ -116,6 +200,11 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
         ``anchor`` (rows, 2) (the substrate springs' elongations) hold.
     sub_cap, sub_k : (rows, 2)
         The substrate's Coulomb force and stick stiffness per coordinate (0: none).
+    start_pp, start_pw : (P, 2), (Q, 2)
+        :func:`contact_start` at ``x0``.
+    walls : bool
+        Include the disk-wall springs (False: the caller's contact loop adds them with
+        :func:`disk_wall_friction`).
     update : bool
         Write the elastic elongations at ``x`` into ``new_ut_pp``, ``new_ut_pw``,
         ``new_anchor`` (the history of the next step).
@@ -130,21 +219,12 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
             dy = x[j, 1] - x[k, 1]
             sigma = radii[p] + radii[q]
             r2 = dx * dx + dy * dy
-            if r2 >= sigma * sigma or r2 == 0.0:
-                if update:
-                    new_ut_pp[c] = 0.0
-                continue
             # the spring's stiffness and limit from the step's start (see the module)
-            d0x = x0[j, 0] - x0[k, 0]
-            d0y = x0[j, 1] - x0[k, 1]
-            r0 = np.sqrt(d0x * d0x + d0y * d0y)
-            if r0 >= sigma:
+            kt, fn0 = start_pp[c, 0], start_pp[c, 1]
+            if r2 >= sigma * sigma or r2 == 0.0 or kt < 0.0:
                 if update:
                     new_ut_pp[c] = 0.0
                 continue
-            xi0 = 1.0 - r0 / sigma
-            fn0 = repulsive_contact(xi0, eps_pp[c], sigma, alpha_pp)[1]
-            kt = kappa * repulsive_stiffness(xi0, eps_pp[c], sigma, alpha_pp)
             r = np.sqrt(r2)
             fn = repulsive_contact(1.0 - r / sigma, eps_pp[c], sigma, alpha_pp)[1]
             tx, ty = -dy / r, dx / r
@@ -165,50 +245,17 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
             dissipated += lost
             if update:
                 new_ut_pp[c] = elastic
-    if mu_pw > 0.0:
+    if mu_pw > 0.0 and walls:
         for t in range(pw_live.shape[0]):
             c = pw_live[t]
             d_ = pw[c, 0]
             j = n_nodes + d_
             a, b, s, dx, dy, dist, gap = disk_wall(x, j, x, bonds, pw[c, 1], half_t)
-            rad = radii[d_]
-            if gap >= rad or dist == 0.0:
-                if update:
-                    new_ut_pw[c] = 0.0
-                continue
-            gap0 = disk_wall(x0, j, x0, bonds, pw[c, 1], half_t)[6]
-            if gap0 >= rad:
-                if update:
-                    new_ut_pw[c] = 0.0
-                continue
-            xi0 = 1.0 - gap0 / rad
-            fn0 = repulsive_contact(xi0, eps_pw[c], rad, alpha_pw)[1]
-            kt = kappa * repulsive_stiffness(xi0, eps_pw[c], rad, alpha_pw)
-            fn = repulsive_contact(1.0 - gap / rad, eps_pw[c], rad, alpha_pw)[1]
-            tx, ty = -dy / dist, dx / dist
-            ex, ey = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
-            e0x, e0y = x0[b, 0] - x0[a, 0], x0[b, 1] - x0[a, 1]
-            turn = np.arctan2(e0x * ey - e0y * ex, e0x * ex + e0y * ey)
-            wx = (1.0 - s) * (x[a, 0] - x0[a, 0]) + s * (x[b, 0] - x0[b, 0])
-            wy = (1.0 - s) * (x[a, 1] - x0[a, 1]) + s * (x[b, 1] - x0[b, 1])
-            # lever arm: the disk's centre to the wall's face
-            arm = gap / rad
-            du = ((x[j, 0] - x0[j, 0] - wx) * tx + (x[j, 1] - x0[j, 1] - wy) * ty
-                  - arm * (_arc(x, rot0, d_) - _arc(x0, rot0, d_)) - half_t * turn)
-            ft, elastic, lost = _coulomb(ut_pw[c] + du, kt, mu_pw * min(fn, fn0))
-            add_wall_force(f, j, f, a, b, s, -ft * tx, -ft * ty)
-            _add_arc(f, rot0, d_, arm * ft)
-            # the force acts on the wall's face, t/2 off its centre-line: a couple
-            # ft t/2 on the segment, d(turn)/dx_b = (-e_y, e_x) / |e|^2
-            m = ft * half_t / (ex * ex + ey * ey)
-            f[b, 0] -= m * ey
-            f[b, 1] += m * ex
-            f[a, 0] += m * ey
-            f[a, 1] -= m * ex
-            stored += 0.5 * kt * elastic * elastic
+            e, lost = disk_wall_friction(x, f, c, j, d_, a, b, s, dx, dy, dist, gap, rot0,
+                                         radii, half_t, eps_pw, alpha_pw, mu_pw, x0, ut_pw,
+                                         start_pw, update, new_ut_pw)
+            stored += e
             dissipated += lost
-            if update:
-                new_ut_pw[c] = elastic
     for i in range(sub_cap.shape[0]):
         if sub_cap[i, 0] == 0.0 and sub_cap[i, 1] == 0.0:
             if update:

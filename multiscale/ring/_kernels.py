@@ -39,7 +39,7 @@ from multiscale.dem.potentials import (
     point_wall,
     repulsive_contact,
 )
-from multiscale.ring._friction import friction_forces
+from multiscale.ring._friction import disk_wall_friction, friction_forces
 from multiscale.ring._wall_contact import wall_contact_energy
 
 # indices of the energy parts (the stored ones first, then the loads' potentials); the
@@ -70,11 +70,27 @@ def _push_hull(points, hull, k, lowest, i):
 
 
 @njit(cache=True)
-def convex_hull(points):
-    """Indices of the convex hull of ``points`` (m, 2), counter-clockwise (monotone chain)."""
+def convex_hull(points, order=None):
+    """Indices of the convex hull of ``points`` (m, 2), counter-clockwise (monotone chain).
+
+    ``order`` (m,) int, optional: a permutation of the points, sorted in place by
+    ``x + 1e-12 y`` (an insertion sort, linear when it is nearly sorted already: the
+    order of the last call, as a ring's outer nodes barely move between two force
+    evaluations). Without it the points are sorted from scratch.
+    """
     m = points.shape[0]
     key = points[:, 0] + 1e-12 * points[:, 1]
-    order = np.argsort(key)
+    if order is None or order.shape[0] != m:
+        order = np.argsort(key)
+    else:
+        for t in range(1, m):
+            i = order[t]
+            k = key[i]
+            u = t - 1
+            while u >= 0 and key[order[u]] > k:
+                order[u + 1] = order[u]
+                u -= 1
+            order[u + 1] = i
     hull = np.empty(2 * m, dtype=np.int64)
     k = 0
     for t in range(m):  # lower chain
@@ -91,7 +107,7 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
                        ww, k_ww, wall_t, x_ref, max_move2,
                        outer, p_h, tension, load_nodes, load_forces, load_ref,
                        slide_nodes, slide_dirs, free, parts, rot0, mu_pp, mu_pw, kappa, x0,
-                       ut_pp, ut_pw, sub_cap, sub_k, anchor):
+                       ut_pp, ut_pw, sub_cap, sub_k, anchor, start_pp, start_pw, hull_order):
     """Energy of the ring at ``x``; forces added to ``f`` (give zeros), parts into ``parts``.
 
     After ``x, f`` come the fields of a :class:`RingSystem`, in order: this is the
@@ -119,10 +135,16 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
         cannot move (their force along it is removed: a displacement-driven grip)
     free : (rows,) float, 1 for a free row, 0 for a fixed one
     parts : (PARTS_BUFFER,)
-    rot0, mu_pp, mu_pw, kappa, x0, ut_pp, ut_pw, sub_cap, sub_k, anchor
+    rot0, mu_pp, mu_pw, kappa, x0, ut_pp, ut_pw, sub_cap, sub_k, anchor, start_pp, start_pw
         Friction (:func:`multiscale.ring._friction.friction_forces`): the first row of
         the disks' arc coordinates (-1: none), the history at the step's start ``x0``,
-        the substrate's drag; off when both mu are 0 and ``sub_cap`` is empty.
+        the substrate's drag, the contacts' stiffness and force at ``x0``
+        (:func:`multiscale.ring._friction.contact_start`); off when both mu are 0 and
+        ``sub_cap`` is empty. The disk-wall springs are added in the normal contacts'
+        loop, which has their geometry at hand.
+    hull_order : (M,) int
+        Scratch: the outer nodes sorted along x at the last evaluation, which the cord's
+        convex hull sorts again from (:func:`convex_hull`; empty: sorted afresh).
 
     If a wall node or disk is farther than ``sqrt(max_move2)`` from ``x_ref`` the lists
     may miss a contact: the forces are left at zero, ``parts[REBUILD]`` is set and
@@ -203,7 +225,7 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
             f[j, 1] += g * dy
             f[k, 0] -= g * dx
             f[k, 1] -= g * dy
-    # disk-wall contacts
+    # disk-wall contacts (and their tangential springs)
     for t in range(pw_live.shape[0]):
         c = pw_live[t]
         d_ = pw[c, 0]
@@ -218,15 +240,23 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
         if dist > 0.0:
             g /= dist
             add_wall_force(f, j, f, a, b, s, g * dx, g * dy)
+        if mu_pw > 0.0:
+            e, lost = disk_wall_friction(x, f, c, j, d_, a, b, s, dx, dy, dist, gap, rot0,
+                                         radii, half_t, eps_pw, alpha_pw, mu_pw, x0, ut_pw,
+                                         start_pw, False, ut_pw)
+            parts[FRICTION] += e
+            parts[DISSIPATED] += lost
     # wall-wall contacts
     if ww.shape[0] > 0:
         parts[WALL] = wall_contact_energy(x, ww, bonds, wall_t, k_ww, f)
     # friction: tangential springs of the contacts, the substrate's drag
     if mu_pp > 0.0 or mu_pw > 0.0 or sub_cap.shape[0] > 0:
-        parts[FRICTION], parts[DISSIPATED] = friction_forces(
+        e, lost = friction_forces(
             x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha_pp, pw, pw_live,
-            eps_pw, alpha_pw, mu_pp, mu_pw, kappa, x0, ut_pp, ut_pw, sub_cap, sub_k, anchor, False,
-            ut_pp, ut_pw, anchor)
+            eps_pw, alpha_pw, mu_pp, mu_pw, kappa, x0, ut_pp, ut_pw, sub_cap, sub_k, anchor,
+            start_pp, start_pw, False, False, ut_pp, ut_pw, anchor)
+        parts[FRICTION] += e
+        parts[DISSIPATED] += lost
     # hydrostatic pressure: P h A_out
     m_out = outer.shape[0]
     if p_h != 0.0:
@@ -245,7 +275,7 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
         for t in range(m_out):
             pts[t, 0] = x[outer[t], 0]
             pts[t, 1] = x[outer[t], 1]
-        hull = convex_hull(pts)
+        hull = convex_hull(pts, hull_order)
         h = hull.shape[0]
         for t in range(h):
             i, j = outer[hull[t]], outer[hull[(t + 1) % h]]
@@ -284,6 +314,7 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
 # empty friction arrays (never written: the friction kernel only writes in its update)
 _NONE = np.zeros(0)
 _NONE2 = np.zeros((0, 2))
+_NO_ORDER = np.zeros(0, dtype=np.int64)
 
 
 class RingSystem(NamedTuple):
@@ -334,6 +365,10 @@ class RingSystem(NamedTuple):
     sub_cap: np.ndarray = _NONE2
     sub_k: np.ndarray = _NONE2
     anchor: np.ndarray = _NONE2
+    start_pp: np.ndarray = _NONE2
+    start_pw: np.ndarray = _NONE2
+    # the cord's hull: the outer nodes' order along x at the last evaluation (a cache)
+    hull_order: np.ndarray = _NO_ORDER
 
 
 @njit(cache=True)

@@ -41,6 +41,7 @@ from multiscale.calibration import check_applies
 from multiscale.errors import ParameterError
 from multiscale.geometry import Ring
 from multiscale.geometry.polygon import polygon_area
+from multiscale.ring import _friction
 from multiscale.ring import _kernels as kern
 from multiscale.ring._wall_contact import live_disk_walls, wall_pairs
 from multiscale.ring.checks import check_state, stale_lists_error, stiffness_matrix
@@ -283,7 +284,8 @@ class RingModel:
         if not fr.active:
             empty = np.zeros((0, 2))
             return dict(rot0=-1, mu_pp=0.0, mu_pw=0.0, kappa=0.0, x0=empty, ut_pp=np.zeros(0),
-                        ut_pw=np.zeros(0), sub_cap=empty, sub_k=empty, anchor=empty)
+                        ut_pw=np.zeros(0), sub_cap=empty, sub_k=empty, anchor=empty,
+                        start_pp=empty, start_pw=empty)
         if history is None:
             raise ParameterError("a model with friction needs the friction's history: "
                                  "FrictionState.fresh(model, x) for a ring just assembled")
@@ -291,9 +293,15 @@ class RingModel:
             raise ParameterError(f"friction history of a state of {history.x.shape[0]} rows for "
                                  f"a model of {self.n_rows}; it belongs to another model")
         cap, k = self._substrate
+        a, st = self._arrays, self.stiffness
+        start_pp, start_pw = _friction.contact_start(
+            history.x, self.n_nodes, a["radii"], 0.5 * self.ring.wall_thickness, a["bonds"],
+            a["pp"], a["eps_pp"], float(st.alpha), a["pw"], a["eps_pw"],
+            float(st.disk_wall_alpha), fr.kappa)
         return dict(rot0=self.rotation_row, mu_pp=fr.mu_pp, mu_pw=fr.mu_pw, kappa=fr.kappa,
                     x0=history.x, ut_pp=history.ut_pp, ut_pw=history.ut_pw,
-                    sub_cap=cap, sub_k=k, anchor=history.anchor)
+                    sub_cap=cap, sub_k=k, anchor=history.anchor, start_pp=start_pp,
+                    start_pw=start_pw)
 
     def friction_history(self, x, history: FrictionState | None = None
                          ) -> FrictionState | None:
@@ -327,7 +335,8 @@ class RingModel:
             np.ascontiguousarray(load.slide_dirs, dtype=float).reshape(-1, 2), free,
             np.zeros(kern.PARTS_BUFFER), int(fr["rot0"]), float(fr["mu_pp"]),
             float(fr["mu_pw"]), float(fr["kappa"]), fr["x0"], fr["ut_pp"], fr["ut_pw"],
-            fr["sub_cap"], fr["sub_k"], fr["anchor"])
+            fr["sub_cap"], fr["sub_k"], fr["anchor"], fr["start_pp"], fr["start_pw"],
+            np.arange(len(a["outer"]), dtype=np.int64))
 
     # ------------------------------------------------------------ energies
     def energy_and_forces(self, x, load: KernelLoad = NO_LOAD,

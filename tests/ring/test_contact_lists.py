@@ -152,3 +152,46 @@ def test_a_shear_step_that_does_not_converge_ends_the_loading_there():
                                  history=start.history, max_steps=3000)
     assert ramp.ended.startswith("not converged: ") and "3000 steps" in ramp.ended
     assert len(ramp.steps) == 1 and ramp.steps[0].shear_displacement_imposed_mm == 0.0
+
+
+def test_the_cords_hull_sorted_from_the_last_order_is_the_hull_sorted_afresh():
+    """The insertion sort from the previous evaluation's order gives the same hull as a
+    sort from scratch, whatever the order it starts from, and leaves the order sorted."""
+    rng = np.random.default_rng(5)
+    angles = np.sort(rng.uniform(0.0, 2 * np.pi, 96))
+    points = np.c_[np.cos(angles), np.sin(angles)] * rng.uniform(0.9, 1.0, (96, 1))
+    order = np.arange(96, dtype=np.int64)
+    for _ in range(20):
+        points += rng.normal(0.0, 0.01, points.shape)
+        fresh = kern.convex_hull(points)
+        assert np.array_equal(kern.convex_hull(points, order), fresh)
+        key = points[:, 0] + 1e-12 * points[:, 1]
+        assert np.all(np.diff(key[order]) >= 0.0)
+        assert sorted(order) == list(range(96))
+    # the hull's every vertex turns left, every point lies inside
+    def cross(u, v):
+        return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+    hull = points[fresh]
+    edges = np.roll(hull, -1, axis=0) - hull
+    assert np.all(cross(edges, np.roll(edges, -1, axis=0)) > 0.0)
+    for a, e in zip(hull, edges, strict=True):
+        assert np.all(cross(e, points - a) >= -1e-12)
+
+
+def test_the_frictional_contacts_start_is_that_of_the_histories_state():
+    """The springs' stiffness and limit (``contact_start``) are those of the step's start:
+    recomputed with the history, the forces do not change with ``x`` passing through it."""
+    model = RingModel.build(fill=N7, stiffness=Stiffness.default(), friction=Friction())
+    x, history = _pressed(model)
+    system = model.system(kernel_load(model, Load(cord_tension_n=20.0)),
+                          model.wall_contacts(x), history)
+    touching = system.start_pw[:, 0] > 0.0
+    assert touching.sum() > 10
+    assert np.all(system.start_pw[~touching, 1] == 0.0)
+    # at the start itself the tangential springs are unstretched: no friction force
+    f_with = np.zeros_like(x)
+    kern.ring_energy_forces(x, f_with, *system)
+    f_without = np.zeros_like(x)
+    kern.ring_energy_forces(x, f_without, *system._replace(mu_pp=0.0, mu_pw=0.0))
+    assert np.array_equal(f_with, f_without)

@@ -14,7 +14,7 @@ from multiscale.dem.fire import FireParams
 from multiscale.errors import ConvergenceError, ParameterError
 from multiscale.ring import Friction, FrictionState, RingModel, Stiffness, bulk_loads, quasi_static
 from multiscale.ring import _kernels as kern
-from multiscale.ring._friction import friction_forces
+from multiscale.ring._friction import contact_start, friction_forces
 from multiscale.ring.friction import (
     PAPER_SLIDING_FORCE_N,
     SUBSTRATE_MU,
@@ -43,7 +43,7 @@ def _system(walls_y, x, free, slide=(), force=(0.0, 0.0), mu=MU):
     pw = np.array([(0, w) for w in range(n_walls)], dtype=np.int64)
     none2, none = np.zeros((0, 2), dtype=np.int64), np.zeros(0, dtype=np.int64)
     slide = np.asarray(slide, dtype=np.int64)
-    return kern.RingSystem(
+    return _from(kern.RingSystem(
         n_nodes, bonds, np.full(n_walls, 100.0), np.full(n_walls, 1e5), none2.reshape(0, 3),
         np.zeros(0), np.zeros(0), 0, np.array([R]), HALF_T,
         none2, np.zeros(0), 2.0, pw, np.arange(n_walls), np.full(n_walls, K_N * R**2), 2.0,
@@ -51,7 +51,18 @@ def _system(walls_y, x, free, slide=(), force=(0.0, 0.0), mu=MU):
         np.array([n_nodes], dtype=np.int64), np.array([force], dtype=float),
         x[[n_nodes]].copy(), slide, np.tile([1.0, 0.0], (len(slide), 1)), free,
         np.zeros(kern.PARTS_BUFFER), n_nodes + 1, 0.0, mu, KAPPA, x.copy(), np.zeros(0),
-        np.zeros(n_walls), np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 2)))
+        np.zeros(n_walls), np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 2))), x, None)
+
+
+def _from(system, x0, ut_pw):
+    """``system`` with its step starting at ``x0`` with the elongations ``ut_pw`` (None:
+    those it has), the contacts' start (:func:`contact_start`) with it."""
+    s = system
+    start_pp, start_pw = contact_start(x0, s.n_nodes, s.radii, s.half_t, s.bonds, s.pp,
+                                       s.eps_pp, s.alpha_pp, s.pw, s.eps_pw, s.alpha_pw,
+                                       s.kappa)
+    return s._replace(x0=x0.copy(), ut_pw=s.ut_pw if ut_pw is None else ut_pw,
+                      start_pp=start_pp, start_pw=start_pw)
 
 
 def _relax(system, x):
@@ -72,8 +83,8 @@ def _update(system, x):
         x, np.zeros_like(x), system.n_nodes, system.rot0, system.radii, system.half_t,
         system.bonds, system.pp, system.eps_pp, system.alpha_pp, system.pw, system.pw_live,
         system.eps_pw, system.alpha_pw, system.mu_pp, system.mu_pw, system.kappa, system.x0,
-        system.ut_pp, system.ut_pw, system.sub_cap, system.sub_k, system.anchor, True,
-        system.ut_pp, new_pw, system.anchor)
+        system.ut_pp, system.ut_pw, system.sub_cap, system.sub_k, system.anchor,
+        system.start_pp, system.start_pw, True, True, system.ut_pp, new_pw, system.anchor)
     return new_pw, stored, lost
 
 
@@ -92,7 +103,7 @@ def _pull(path_mm):
                                                       slide_dirs=np.zeros((0, 2))))
         ut, stored, lost = _update(system, x)
         out.append((-f[2, 0], stored, lost))
-        system = system._replace(x0=x.copy(), ut_pw=ut)
+        system = _from(system, x, ut)
     return np.array(out)
 
 
@@ -145,8 +156,8 @@ def test_a_disk_between_walls_moved_apart_rolls_without_sliding():
         x1 = x.copy()
         x1[0:2, 0] = x[0:2, 0] - 0.5   # bottom wall to the left
         x1[2:4, 0] = x[2:4, 0] + 0.5   # top wall to the right
-        x1 = _relax(system._replace(x0=x, ut_pw=ut), x1)
-        ut, _, lost = _update(system._replace(x0=x, ut_pw=ut), x1)
+        x1 = _relax(_from(system, x, ut), x1)
+        ut, _, lost = _update(_from(system, x, ut), x1)
         total += lost
         x = x1
         # the centre stays, the disk turns clockwise by u / gap (its surface, pressed in
@@ -175,7 +186,8 @@ def test_friction_forces_conserve_momentum_and_angular_momentum():
     friction_forces(x, f_fric, sy.n_nodes, sy.rot0, sy.radii, sy.half_t, sy.bonds, sy.pp,
                     sy.eps_pp, sy.alpha_pp, sy.pw, sy.pw_live, sy.eps_pw, sy.alpha_pw, sy.mu_pp,
                     sy.mu_pw, sy.kappa, sy.x0, sy.ut_pp, sy.ut_pw, sy.sub_cap, sy.sub_k,
-                    sy.anchor, False, sy.ut_pp, sy.ut_pw, sy.anchor)
+                    sy.anchor, sy.start_pp, sy.start_pw, True, False, sy.ut_pp, sy.ut_pw,
+                    sy.anchor)
     n = model.n_nodes + model.n_disks
     arcs = f_fric[n:].reshape(-1)[: model.n_disks]
     assert np.abs(arcs).max() > 1.0  # the springs do pull
