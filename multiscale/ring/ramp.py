@@ -112,8 +112,8 @@ class Ramp:
         reached its largest value), ``"displacement"`` (the largest travel),
         ``"plateau"`` (with friction: the reaction stopped rising, the ring slides on its
         sheet), ``"collapse: ..."`` or ``"not converged: ..."`` (a step FIRE did not
-        bring to the tolerance: the loading ends at the last converged state); ``""``
-        for the other ramps.
+        bring to the tolerance: the loading ends at the last converged state), the same
+        two for a bulk ramp run with ``stop_on_failure``; ``""`` for the other ramps.
     histories : tuple of FrictionState, or ()
         With friction: the history at every state.
     """
@@ -321,7 +321,8 @@ def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearS
                  kind: str = "bulk", force_tolerance_n: float = FORCE_TOLERANCE_N,
                  contact_threshold_n: float = CONTACT_THRESHOLD_N, progress: bool = False,
                  label: str = "", max_steps: int = 2_000_000,
-                 stability: bool = False, history: FrictionState | None = None) -> Ramp:
+                 stability: bool = False, history: FrictionState | None = None,
+                 stop_on_failure: bool = False) -> Ramp:
     """Apply ``loads`` one after the other, each a FIRE minimisation from the last state.
 
     Parameters
@@ -353,12 +354,18 @@ def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearS
 
     history : FrictionState, optional
         With friction, the history at ``x0`` (default: none, the ring just assembled).
+    stop_on_failure : bool
+        A step in which the ring collapses or FIRE does not converge ends the ramp at
+        the last converged state, and ``Ramp.ended`` says why (as a shear's loading
+        ends), instead of raising.
 
     Raises
     ------
     ConvergenceError, RingCollapseError
-        naming the step and the load.
+        naming the step and the load (unless ``stop_on_failure``).
     """
+    from multiscale.errors import ConvergenceError, RingCollapseError
+
     x = model.initial_state() if x0 is None else np.array(x0, dtype=float)
     iterator = loads
     if progress:
@@ -368,10 +375,19 @@ def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearS
     steps: list[Step] = []
     histories: list[FrictionState] = []
     previous = None
+    ended = ""
     for i, load in enumerate(iterator):
         where = f"{label + ' ' if label else ''}{kind} step {i} ({load.describe()})"
-        equilibrium = relax_step(model, x, load, shear, force_tolerance_n, max_steps,
-                                 bool(stability), where, history)
+        try:
+            equilibrium = relax_step(model, x, load, shear, force_tolerance_n, max_steps,
+                                     bool(stability), where, history)
+        except (RingCollapseError, ConvergenceError) as exc:
+            if not stop_on_failure or not steps:
+                raise
+            what = "collapse" if isinstance(exc, RingCollapseError) else "not converged"
+            ended = f"{what}: {exc}"
+            log.warning("%s: the ramp stops at step %d (%s)", label or kind, i, exc)
+            break
         previous = record_step(model, i, equilibrium, previous, shear, contact_threshold_n)
         steps.append(previous)
         x = previous.x
@@ -379,7 +395,7 @@ def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearS
         if history is not None:
             histories.append(history)
     return Ramp(kind, tuple(s.record for s in steps), np.array([s.x for s in steps]),
-                model.describe(), shear, histories=tuple(histories))
+                model.describe(), shear, ended, tuple(histories))
 
 
 #: Default largest travel of the driven element, mm: 10 % of the cavity's radius, far

@@ -100,12 +100,25 @@ def measure(model: RingModel, pressures_mpa=(0.01, 0.04), load: str = "cord",
     scale = ring.outer_radius * ring.height if load == "cord" else 1.0
     loads = bulk_loads(max_pressure_mpa * scale, bulk_steps, unload=False, kind=load,
                        through=[p * scale for p in pressures_mpa])
-    bulk = quasi_static(model, loads, label=f"ablation {load}")
-    bc = bulk_curve(model, bulk)
+    bulk = quasi_static(model, loads, label=f"ablation {load}", stop_on_failure=True)
     e = model.stiffness.youngs_modulus_mpa
     pe = bulk.column("pressure_equivalent_mpa")
     rows = []
+    if len(bulk.steps) < 3:
+        bc = None
+    else:
+        bc = bulk_curve(model, bulk)
     for p in pressures_mpa:
+        if bc is None or pe[-1] < p * (1.0 - 1e-9):
+            # the bulk ramp ended below this pressure: a result of the table, not a gap
+            rows.append({"pressure_mpa": float(p), "P_over_E": float(p / e),
+                         "B_over_E": float("nan"), "area_strain": float("nan"), "n_pp": -1,
+                         "n_pw": -1, "G_over_E": float("nan"), "G_over_B": float("nan"),
+                         "G_window_n": None, "shear_ended": "not reached: bulk " + (
+                             bulk.ended[:80] or "too short"),
+                         "max_shear_force_n": float("nan"),
+                         "bulk_reached_mpa": float(pe[-1])})
+            continue
         i = int(np.argmin(np.abs(pe - p)))
         row = {"pressure_mpa": float(pe[i]), "P_over_E": float(pe[i] / e),
                "B_over_E": float(bc.bulk_modulus_mpa[i] / e), "area_strain":
@@ -132,7 +145,8 @@ def measure(model: RingModel, pressures_mpa=(0.01, 0.04), load: str = "cord",
 
 
 #: Version of the table's recipe, part of every variant's key (2: a frictional shear
-#: ends on its plateau, :data:`multiscale.ring.ramp.PLATEAU_FRACTION`).
+#: ends on its plateau, :data:`multiscale.ring.ramp.PLATEAU_FRACTION`; a bulk ramp that
+#: fails ends there, its pressures above are rows "not reached").
 ABLATION_VERSION = 2
 
 
@@ -197,6 +211,11 @@ def markdown_table(table: dict) -> str:
     for n in names:
         cells = []
         for r in table[n]:
+            if "bulk_reached_mpa" in r:
+                cells.append(f"not reached (the bulk ramp stops at "
+                             f"{r['bulk_reached_mpa']:.3g} MPa: "
+                             f"{r['shear_ended'].split(':')[1].strip()})")
+                continue
             flag = "" if r.get("G_window_n") in (None, [2.0, 10.0]) else " (small strain)"
             cells.append(f"{r['B_over_E']:.3g}, {r['G_over_E']:.3g}{flag}, "
                          f"{r['G_over_B']:.3g}")

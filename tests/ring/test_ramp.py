@@ -183,3 +183,24 @@ def test_load_values_are_checked():
         Load(pressure_mpa=-1.0)
     with pytest.raises(ParameterError, match="cord_tension_n must be >= 0 N"):
         Load(cord_tension_n=-739.05)
+
+
+def test_a_bulk_ramp_that_fails_ends_at_its_last_converged_state_when_asked(disk_ring, bulk):
+    """``stop_on_failure``: a step FIRE cannot converge ends the ramp there (its states and
+    records are those converged, ``ended`` says why); without it the step raises."""
+    from multiscale.errors import ConvergenceError
+
+    start = bulk.states[1]
+    loads = [bulk.steps[1].load, bulk.steps[4].load]
+    with pytest.raises(ConvergenceError, match="step 1"):
+        quasi_static(disk_ring, loads, start, force_tolerance_n=1e-8, max_steps=20)
+    ramp = quasi_static(disk_ring, loads, start, force_tolerance_n=1e-8, max_steps=20,
+                        stop_on_failure=True)
+    assert len(ramp.steps) == len(ramp.states) == 1
+    assert ramp.ended.startswith("not converged:") and "step 1" in ramp.ended
+    assert np.array_equal(ramp.states[0], start)
+    assert ramp.steps[0].fire_steps == 0
+    # a ramp whose first step fails has nothing to return: it raises
+    with pytest.raises(ConvergenceError):
+        quasi_static(disk_ring, loads[1:], start, force_tolerance_n=1e-8, max_steps=20,
+                     stop_on_failure=True)
