@@ -76,6 +76,9 @@ class ContactState:
     area : (n,) tributary areas, mm^2
     pairing : (n,) int or None
         The master edge of each slave node (node to segment), None for a plate.
+    margin : float
+        Nodes with a gap up to ``margin`` (mm, >= 0) enter the tangent (not the
+        residual): see :class:`NodeToSegment`.
     """
 
     nodes: np.ndarray
@@ -84,6 +87,7 @@ class ContactState:
     stiffness: np.ndarray
     area: np.ndarray
     pairing: np.ndarray | None = None
+    margin: float = 0.0
 
     @property
     def penetration(self) -> np.ndarray:
@@ -108,8 +112,8 @@ class ContactState:
         return -(self.jacobian.T @ self.forces)
 
     def tangent(self) -> sp.csr_matrix:
-        """K_c = G^T diag(k [g <= 0]) G."""
-        active = self.stiffness * (self.gap <= 0.0)
+        """K_c = G^T diag(k [g <= margin]) G."""
+        active = self.stiffness * (self.gap <= self.margin)
         return (self.jacobian.T @ sp.diags(active) @ self.jacobian).tocsr()
 
 
@@ -180,10 +184,20 @@ class NodeToSegment:
         the adjacent triangle), which orients the normals outwards.
     youngs_modulus_mpa, thickness_mm, n_dofs, penalty :
         as :class:`NodeToPlate` (E of the slave body).
+    tangent_margin_mm : float
+        Slave nodes whose gap is at most this (mm) enter the tangent, the residual
+        being exact. Default 0: the consistent tangent. Where bodies start at zero gap
+        and are held only by their contacts (disks in a cell), a node open by a
+        micrometre would otherwise give no stiffness, and the first Newton update
+        would push the bodies through each other; with a margin the update stops at
+        the contact and the next iterations open the nodes that stay open. The
+        converged state does not depend on it.
     """
 
     def __init__(self, points, nodal_dofs, slave_edges, master_edges, master_inside,
-                 youngs_modulus_mpa, thickness_mm, n_dofs, penalty=DEFAULT_PENALTY):
+                 youngs_modulus_mpa, thickness_mm, n_dofs, penalty=DEFAULT_PENALTY,
+                 tangent_margin_mm=0.0):
+        self.tangent_margin_mm = float(tangent_margin_mm)
         self.nodes = np.unique(slave_edges)
         length, size = tributary(points, slave_edges, self.nodes)
         self.area = length * thickness_mm
@@ -197,6 +211,36 @@ class NodeToSegment:
         outward = np.einsum("ij,ij->i", normal, 0.5 * (a + b) - master_inside) > 0.0
         self.sign = np.where(outward, 1.0, -1.0)
         self.n_dofs = int(n_dofs)
+
+    @classmethod
+    def near(cls, points, nodal_dofs, slave_edges, master_edges, master_inside,
+             youngs_modulus_mpa, thickness_mm, n_dofs, reach_mm, penalty=DEFAULT_PENALTY,
+             tangent_margin_mm=0.0):
+        """The contact of the parts of two bodies that lie within ``reach_mm`` of each
+        other (many bodies: one contact per pair that can touch), or None if none do.
+
+        Slave nodes within ``reach_mm`` of a master node are kept (with their edges), and
+        the master edges with a node within ``2 reach_mm`` plus the longest master edge of
+        a kept slave node, so that every kept node's nearest edge of the whole master
+        boundary is among them while the bodies move less than ``reach_mm`` relative to
+        each other. The pairing search then costs (kept slaves) x (kept masters).
+        """
+        from scipy.spatial import cKDTree
+
+        slave_edges, master_edges = np.asarray(slave_edges), np.asarray(master_edges)
+        master_nodes = np.unique(master_edges)
+        longest = float(np.max(np.linalg.norm(points[master_edges[:, 1]]
+                                              - points[master_edges[:, 0]], axis=1)))
+        distance, _ = cKDTree(points[master_nodes]).query(points[slave_edges], k=1)
+        keep = np.all(distance <= reach_mm + longest, axis=1)
+        if not keep.any():
+            return None
+        slave_edges = slave_edges[keep]
+        distance, _ = cKDTree(points[np.unique(slave_edges)]).query(points[master_edges], k=1)
+        near = np.any(distance <= 2.0 * reach_mm + 2.0 * longest, axis=1)
+        return cls(points, nodal_dofs, slave_edges, master_edges[near],
+                   np.asarray(master_inside)[near], youngs_modulus_mpa, thickness_mm, n_dofs,
+                   penalty, tangent_margin_mm)
 
     def _projections(self, u):
         """Slave positions (n, 2); master edge vectors (m, 2) and squared lengths (m,);
@@ -228,7 +272,8 @@ class NodeToSegment:
                                    self.nodal_dofs[:, b].T])
         values = np.column_stack([normal, -(1.0 - xi)[:, None] * normal, -xi[:, None] * normal])
         jacobian = _rows(len(self.nodes), columns, values, self.n_dofs)
-        return ContactState(self.nodes, gap, jacobian, self.stiffness, self.area, edge)
+        return ContactState(self.nodes, gap, jacobian, self.stiffness, self.area, edge,
+                            self.tangent_margin_mm)
 
     def pairing_holds(self, u: np.ndarray, pairing) -> bool:
         """Whether each slave node's edge in ``pairing`` is, at ``u``, its nearest master

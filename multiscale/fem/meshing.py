@@ -505,8 +505,85 @@ def rigid_plate(width_mm=30.0, thickness_mm=2.0, size_mm=1.0, mesh_dir=None) -> 
     return _build("rigid_plate", params, _draw_plate, mesh_dir)
 
 
+def _cell_sizes(gmsh, frame_curves, vertices, wall_thickness, hinge, wall_size, hinge_size,
+                contact_fields, size, grading):
+    """The background size of the cell: the smallest of the contact refinement, ``wall_size``
+    within a wall thickness of the walls' faces and ``hinge_size`` around every neck."""
+    f = gmsh.model.mesh.field
+    t = wall_thickness
+    fields = list(contact_fields)
+    if wall_size is not None:
+        distance = f.add("Distance")
+        f.setNumbers(distance, "CurvesList", frame_curves)
+        f.setNumber(distance, "Sampling", 400)
+        threshold = f.add("Threshold")
+        f.setNumber(threshold, "InField", distance)
+        f.setNumber(threshold, "SizeMin", wall_size)
+        f.setNumber(threshold, "SizeMax", size)
+        f.setNumber(threshold, "DistMin", t)
+        f.setNumber(threshold, "DistMax", t + grading * size)
+        fields.append(threshold)
+    if hinge_size is not None:
+        necks = []
+        for i in range(len(vertices)):
+            a, b = vertices[i], vertices[(i + 1) % len(vertices)]
+            d = (b - a) / np.linalg.norm(b - a)
+            x = hinge.neck_centre(t)
+            necks += [a + x * d, b - x * d]
+        terms = [f"Sqrt((x-({float(x)!r}))^2+(y-({float(y)!r}))^2)" for x, y in necks]
+        formula = terms[0]
+        for term in terms[1:]:
+            formula = f"Min({formula},{term})"
+        distance = f.add("MathEval")
+        f.setString(distance, "F", formula)
+        threshold = f.add("Threshold")
+        f.setNumber(threshold, "InField", distance)
+        f.setNumber(threshold, "SizeMin", hinge_size)
+        f.setNumber(threshold, "SizeMax", size)
+        f.setNumber(threshold, "DistMin", hinge.notch_length(t) / 2.0 + t)
+        f.setNumber(threshold, "DistMax", hinge.notch_length(t) / 2.0 + t + grading * size)
+        fields.append(threshold)
+    if not fields:
+        gmsh.option.setNumber("Mesh.MeshSizeMax", size)
+        return
+    smallest = f.add("Min")
+    f.setNumbers(smallest, "FieldsList", fields)
+    f.setAsBackgroundMesh(smallest)
+
+
+def _contact_field(gmsh, points_xy, contact_size, grading, size):
+    """The Threshold field of :func:`_refine` (none without points)."""
+    if not points_xy:
+        return []
+    f = gmsh.model.mesh.field
+    terms = [f"Sqrt((x-({float(x)!r}))^2+(y-({float(y)!r}))^2)" for x, y in points_xy]
+    formula = terms[0]
+    for term in terms[1:]:
+        formula = f"Min({formula},{term})"
+    distance = f.add("MathEval")
+    f.setString(distance, "F", formula)
+    threshold = f.add("Threshold")
+    f.setNumber(threshold, "InField", distance)
+    f.setNumber(threshold, "SizeMin", contact_size)
+    f.setNumber(threshold, "SizeMax", size)
+    f.setNumber(threshold, "DistMin", grading * contact_size)
+    f.setNumber(threshold, "DistMax", grading * size)
+    return [threshold]
+
+
+def _half_plane(gmsh, point, direction, reach):
+    """A square of side 2 ``reach`` on the left of the line through ``point`` along
+    ``direction`` (the side its normal (-d_y, d_x) points to)."""
+    d = np.asarray(direction, float) / np.linalg.norm(direction)
+    n = np.array([-d[1], d[0]])
+    p = np.asarray(point, float)
+    corners = [p - reach * d, p + reach * d, p + reach * d + 2 * reach * n,
+               p - reach * d + 2 * reach * n]
+    return _polygon(gmsh, [tuple(c) for c in corners], [None] * 4)[0]
+
+
 def _draw_cell(gmsh, vertices, wall_thickness, hinge, centres, radii, contact_points,
-               contact_size, grading, size):
+               contact_size, grading, size, wall_size=None, hinge_size=None, mirror=None):
     occ = gmsh.model.occ
     vertices = np.asarray(vertices)
     hinge = Hinge(**hinge)
@@ -519,22 +596,50 @@ def _draw_cell(gmsh, vertices, wall_thickness, hinge, centres, radii, contact_po
     w = wall_thickness / 2.0
     hubs = [(2, occ.addDisk(x, y, 0.0, w, w)) for x, y in vertices]
     frame, _ = occ.fuse(walls[:1], walls[1:] + hubs)
+    kept = {k: [tag] for k, tag in enumerate(disks)}
+    if mirror is not None:  # keep the half on the left of the axis
+        reach = 4.0 * float(np.ptp(vertices, axis=0).max()) + 4.0 * float(np.abs(vertices).max())
+        box = _half_plane(gmsh, mirror["point"], mirror["direction"], reach)
+        frame, _ = occ.intersect(frame, [(2, box)], removeTool=False)
+        for k, tag in enumerate(disks):
+            part, _ = occ.intersect([(2, tag)], [(2, box)], removeTool=False)
+            kept[k] = [t for _, t in part]
+        occ.remove([(2, box)], recursive=True)
     occ.synchronize()
     frame_tags = [tag for _, tag in frame]
     frame_curves = [tag for _, tag in gmsh.model.getBoundary(frame, oriented=False)]
     surfaces = {"walls": frame_tags}
     curves = {"wall_surface": frame_curves}
-    for k, tag in enumerate(disks):
-        surfaces[f"disk_{k}"] = [tag]
-        curves[f"disk_{k}_surface"] = [t for _, t in gmsh.model.getBoundary([(2, tag)],
-                                                                             oriented=False)]
+    axis = []
+    for k, tags in kept.items():
+        if not tags:
+            continue
+        surfaces[f"disk_{k}"] = tags
+        curves[f"disk_{k}_surface"] = [t for _, t in gmsh.model.getBoundary(
+            [(2, tag) for tag in tags], oriented=False)]
+    if mirror is not None:  # the curves on the axis are inside the mirrored whole
+        p = np.asarray(mirror["point"], float)
+        d = np.asarray(mirror["direction"], float) / np.linalg.norm(mirror["direction"])
+        for name in list(curves):
+            off = [np.asarray(occ.getCenterOfMass(1, t))[:2] - p for t in curves[name]]
+            on_axis = [t for t, o in zip(curves[name], off, strict=True)
+                       if abs(d[0] * o[1] - d[1] * o[0]) < 1e-7]
+            axis += on_axis
+            curves[name] = [t for t in curves[name] if t not in on_axis]
+        curves["axis"] = sorted(set(axis))
     _name_groups(gmsh, surfaces, curves)
-    _refine(gmsh, [tuple(p) for p in contact_points], contact_size, grading, size)
+    points = [tuple(p) for p in contact_points]
+    if wall_size is None and hinge_size is None:
+        _refine(gmsh, points, contact_size, grading, size)
+        return
+    _cell_sizes(gmsh, frame_curves, vertices, wall_thickness, hinge, wall_size, hinge_size,
+                _contact_field(gmsh, points, contact_size, grading, size), size, grading)
 
 
 def cell_with_disks(cell, centres_mm, diameters_mm, contact_points_mm=(), hinge: Hinge | None
                     = None, contact_size_mm=0.02, grading=8.0, size_mm=1.5,
-                    mesh_dir=None) -> FemMesh:
+                    mesh_dir=None, wall_size_mm=None, hinge_size_mm=None,
+                    mirror_axis=None) -> FemMesh:
     """One cell of the ring (its walls, with a hinge at both ends of each) and its disks.
 
     Parameters
@@ -548,6 +653,14 @@ def cell_with_disks(cell, centres_mm, diameters_mm, contact_points_mm=(), hinge:
         Where to refine (e.g. the contacts of a DEM packing).
     hinge : Hinge
         The ring's (:attr:`multiscale.geometry.Ring.hinge`); default: the design's.
+    wall_size_mm, hinge_size_mm : float, optional
+        Element size within a wall thickness of the walls' faces, and around every
+        neck (a wall bends: a few elements across it). Default: ``size_mm`` alone.
+    mirror_axis : (point (2,), direction (2,)), optional
+        Make the mesh mirror-symmetric about this line: the half on the left of it is
+        meshed and reflected (:func:`multiscale.fem._mirror.mirrored`), so that a
+        symmetric problem has a symmetric discrete solution. The cell and the disks
+        must be symmetric about it.
 
     Groups: surfaces ``walls`` and ``disk_<k>``; curves ``wall_surface`` and
     ``disk_<k>_surface``.
@@ -567,4 +680,15 @@ def cell_with_disks(cell, centres_mm, diameters_mm, contact_points_mm=(), hinge:
               "radii": radii.round(9).tolist(),
               "contact_points": np.asarray(contact_points_mm, float).reshape(-1, 2).tolist(),
               **_check(contact_size=contact_size_mm, grading=grading, size=size_mm)}
-    return _build("cell_with_disks", params, _draw_cell, mesh_dir)
+    for name, value in (("wall_size", wall_size_mm), ("hinge_size", hinge_size_mm)):
+        if value is not None:  # absent keys keep the cache keys of meshes made without them
+            params.update(_check(**{name: value}))
+    if mirror_axis is None:
+        return _build("cell_with_disks", params, _draw_cell, mesh_dir)
+    from multiscale.fem._mirror import check_symmetric, mirrored
+
+    point, direction = (np.asarray(v, float).reshape(2) for v in mirror_axis)
+    partners = check_symmetric(vertices, centres, radii, point, direction)
+    params["mirror"] = {"point": point.tolist(), "direction": direction.tolist()}
+    return mirrored(_build("cell_with_disks", params, _draw_cell, mesh_dir), point, direction,
+                    partners)

@@ -47,12 +47,17 @@ from multiscale.fem.elasticity import (
     von_mises_plane,
 )
 
-__all__ = ["LAWS", "NewtonOptions", "Part", "Model", "StepResult", "Timings", "solve"]
+__all__ = ["LAWS", "LINEAR_SOLVERS", "NewtonOptions", "Part", "Model", "StepResult", "Timings",
+           "solve"]
 
 log = logging.getLogger(__name__)
 
 #: Constitutive laws of a part.
 LAWS = ("linear", "neo-hookean")
+#: Sparse direct solvers of the Newton updates: SuperLU with a column ordering
+#: (``permc_spec``), in symmetric mode (the tangent is symmetric).
+LINEAR_SOLVERS = {"superlu-mmd": "MMD_AT_PLUS_A", "superlu-colamd": "COLAMD",
+                  "superlu-mmd-ata": "MMD_ATA"}
 
 
 @dataclass(frozen=True)
@@ -73,19 +78,31 @@ class NewtonOptions:
     """Tolerances of the Newton iteration.
 
     ``rtol``: residual over scale; ``max_iterations`` per attempt;
-    ``max_cutbacks``: how many times a failing load increment is halved.
+    ``max_cutbacks``: how many times a failing load increment is halved;
+    ``linear_solver``: one of :data:`LINEAR_SOLVERS`.
     """
 
     rtol: float = 1e-6
     max_iterations: int = 30
     max_cutbacks: int = 4
+    linear_solver: str = "superlu-mmd"
+
+    def __post_init__(self):
+        if self.linear_solver not in LINEAR_SOLVERS:
+            raise ParameterError(f"linear_solver must be one of {', '.join(LINEAR_SOLVERS)}, "
+                                 f"got {self.linear_solver!r}")
 
 
 @dataclass
 class Timings:
-    """Wall-clock seconds spent in the parts of the Newton iterations."""
+    """Wall-clock seconds spent in the parts of the Newton iterations.
+
+    ``assembly`` includes ``contact_search`` (the contacts' pairing, gaps and
+    linearisation); ``factorisation`` includes the triangular solves.
+    """
 
     assembly: float = 0.0
+    contact_search: float = 0.0
     factorisation: float = 0.0
     iterations: int = 0
     total: float = 0.0
@@ -145,6 +162,7 @@ class Model:
                 stiffness = stiffness + asm(linear_elasticity(part.material), basis)
         self._linear = self._pad(stiffness * self.thickness_mm)
         self.nonlinear = any(p.law != "linear" for p in self.parts)
+        self._regularisation = None
 
     # ------------------------------------------------------------ helpers
     @property
@@ -166,6 +184,20 @@ class Model:
     def add_contact(self, contact) -> None:
         self.contacts.append(contact)
 
+    def set_regularisation(self, dofs, stiffness_n_per_mm) -> None:
+        """Add ``stiffness_n_per_mm`` to the diagonal of the tangent at ``dofs`` (not to the
+        residual), in place of any set before.
+
+        A body held only by contacts that are still open has rigid motions without
+        stiffness; this keeps the Newton updates defined. The residual is exact, so the
+        converged state does not depend on it (only the rate at which the iterations
+        reach it, where the true stiffness is comparable).
+        """
+        dofs = np.asarray(dofs, dtype=int)
+        values = np.broadcast_to(np.asarray(stiffness_n_per_mm, float), dofs.shape)
+        self._regularisation = sp.csr_matrix((values, (dofs, dofs)),
+                                             shape=(self.n_dofs, self.n_dofs))
+
     def _pad(self, matrix):
         extra = self.n_dofs - self.n_u
         return sp.block_diag([matrix, sp.csr_matrix((extra, extra))], format="csr") \
@@ -177,9 +209,11 @@ class Model:
 
     # ------------------------------------------------------------ physics
     def internal(self, u: np.ndarray):
-        """(h f_int(u), h K(u)), both padded to n_dofs."""
+        """(h f_int(u), h K(u)), both padded to n_dofs (K with the regularisation)."""
         force = self._linear @ u
         stiffness = self._linear
+        if self._regularisation is not None:
+            stiffness = stiffness + self._regularisation
         if self.nonlinear:
             du = u[: self.n_u]
             for part, basis in zip(self.parts, self._part_bases, strict=True):
@@ -242,7 +276,9 @@ def _newton(model, u, fixed, free, values, external, options, timings):
         start = time.perf_counter()
         with np.errstate(invalid="ignore", divide="ignore"):  # inverted elements: NaN, a failure
             force, stiffness = model.internal(u)
+        search = time.perf_counter()
         states = model.contact_states(u, held)
+        timings.contact_search += time.perf_counter() - search
         if held is None:
             key = _pairing_key(states)
             if key != previous:
@@ -269,8 +305,8 @@ def _newton(model, u, fixed, free, values, external, options, timings):
         start = time.perf_counter()
         matrix = stiffness[free][:, free].tocsc()
         try:
-            lu = spla.splu(matrix, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                           options={"SymmetricMode": True})
+            lu = spla.splu(matrix, permc_spec=LINEAR_SOLVERS[options.linear_solver],
+                           diag_pivot_thresh=0.0, options={"SymmetricMode": True})
         except RuntimeError:  # singular: a body without support
             return None, None, iteration, residual_norm, None
         u[free] -= lu.solve(residual[free])
@@ -281,7 +317,8 @@ def _newton(model, u, fixed, free, values, external, options, timings):
 
 def solve(model: Model, loads, fixed_dofs, prescribed, external,
           options: NewtonOptions | None = None, progress: bool = False,
-          timings: Timings | None = None) -> list[StepResult]:
+          timings: Timings | None = None, initial: np.ndarray | None = None,
+          start_load: float = 0.0) -> list[StepResult]:
     """Follow ``loads`` with Newton's method.
 
     Parameters
@@ -298,6 +335,8 @@ def solve(model: Model, loads, fixed_dofs, prescribed, external,
         Show a tqdm bar.
     timings : Timings, optional
         Filled with the time spent in assembly and factorisation.
+    initial : (n_dofs,), optional
+        The converged state at ``start_load`` to start from (default: rest, 0).
 
     Returns
     -------
@@ -314,8 +353,8 @@ def solve(model: Model, loads, fixed_dofs, prescribed, external,
     free = np.setdiff1d(np.arange(model.n_dofs), fixed)
     timings = Timings() if timings is None else timings
     start = time.perf_counter()
-    u = np.zeros(model.n_dofs)
-    previous = 0.0
+    u = np.zeros(model.n_dofs) if initial is None else np.array(initial, dtype=float)
+    previous = float(start_load)
     results = []
     steps = list(enumerate(loads, start=1))
     if progress:
