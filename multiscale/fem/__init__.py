@@ -8,12 +8,14 @@
   to segment;
 - :mod:`~multiscale.fem.solver`: the model and Newton load stepping;
 - :mod:`~multiscale.fem.experiments`: the virtual experiments;
+- :mod:`~multiscale.fem.cell`: one cell of the ring with its disks, in contact;
 - :mod:`~multiscale.fem.calibrate`: spring fits and the calibration record;
 - :mod:`~multiscale.fem.hertz`: closed forms.
 
 This package does not import :mod:`multiscale.dem`.
 """
 
+from multiscale.fem.cell import CellCurve, CellSetup, build_cell, pressure_ramp, shear_ramp
 from multiscale.fem.experiments import (
     CASES,
     ContactCurve,
@@ -28,6 +30,8 @@ from multiscale.fem.solver import Model, NewtonOptions, Part, solve
 
 __all__ = [
     "CASES",
+    "CellCurve",
+    "CellSetup",
     "ContactCurve",
     "ContactSetup",
     "Material",
@@ -35,8 +39,11 @@ __all__ = [
     "NewtonOptions",
     "Part",
     "StructureCurve",
+    "build_cell",
     "contact_curve",
     "hinge_bend",
+    "pressure_ramp",
+    "shear_ramp",
     "solve",
     "wall_pull",
 ]

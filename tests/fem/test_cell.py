@@ -104,9 +104,9 @@ def test_regularisation_does_not_change_a_converged_answer(tmp_path):
         fixed = np.concatenate([model.node_dofs(clamp), model.node_dofs(end)])
         values = np.concatenate([np.zeros(2 * len(clamp)),
                                  np.tile([0.01, 0.0], len(end))])
-        step = solve(model, [1.0], fixed, lambda _: values,
-                     lambda _: np.zeros(model.n_dofs), NewtonOptions(rtol=1e-9,
-                                                                    max_iterations=60))[0]
+        rest = np.zeros(model.n_dofs)
+        step = solve(model, [1.0], fixed, lambda _, v=values: v, lambda _, f=rest: f,
+                     NewtonOptions(rtol=1e-9, max_iterations=60))[0]
         answers.append(step.reactions[model.nodal_dofs[0, end]].sum())
     assert answers[1] == pytest.approx(answers[0], rel=1e-8)
     assert answers[2] == pytest.approx(answers[0], rel=1e-8)

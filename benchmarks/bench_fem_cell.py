@@ -1,0 +1,86 @@
+"""Speed of the one-cell FEM (multiscale.fem.cell): mesh, model and the Newton matrix.
+
+For the 7-disk packing (studies/packings/N7 entry 0): the unknowns, the time to mesh
+and build the model, one assembly (elastic + contacts, the contact search apart) and
+one factorisation of the tangent with each of the SuperLU orderings of
+:data:`multiscale.fem.solver.LINEAR_SOLVERS`, and the time of the 20-step pressure
+ramp to 0.07 MPa (reported as not converged while Newton's method stalls on it).
+
+    OMP_NUM_THREADS=1 python benchmarks/bench_fem_cell.py [--coarse]
+"""
+
+import argparse
+import time
+
+import numpy as np
+import scipy.sparse.linalg as spla
+
+from multiscale.dem.packing import read_packings, shipped_packings
+from multiscale.errors import ConvergenceError
+from multiscale.fem.cell import CellSetup, build_cell, pressure_ramp
+from multiscale.fem.solver import LINEAR_SOLVERS, NewtonOptions
+
+COARSE = {"contact_size_mm": 0.1, "size_mm": 2.0, "wall_size_mm": 1.0, "hinge_size_mm": 0.2}
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--coarse", action="store_true")
+    parser.add_argument("--no-ramp", action="store_true")
+    args = parser.parse_args()
+    packing = read_packings(shipped_packings()["N7"])[0]
+    kwargs = COARSE if args.coarse else {}
+    start = time.perf_counter()
+    cell = build_cell(CellSetup(packing.positions_mm, 2 * packing.radii_mm, **kwargs))
+    print(f"mesh + model: {time.perf_counter() - start:.2f} s, {cell.model.mesh.nvertices} "
+          f"nodes, {len(cell.contacts)} contacts")
+    model = cell.model
+    fixed = np.concatenate([model.node_dofs(cell.hubs[i]) for i in cell.corner_hubs])
+    free = np.setdiff1d(np.arange(model.n_dofs), fixed)
+    print(f"unknowns: {len(free)}")
+    u = np.zeros(model.n_dofs)
+    start = time.perf_counter()
+    _, stiffness = model.internal(u)
+    elastic = time.perf_counter() - start
+    start = time.perf_counter()
+    states = model.contact_states(u)
+    search = time.perf_counter() - start
+    start = time.perf_counter()
+    for state in states:
+        stiffness = stiffness + state.tangent()
+    matrix = stiffness[free][:, free].tocsc()
+    contacts = time.perf_counter() - start
+    print(f"assembly: elastic {1e3 * elastic:.1f} ms, contact search {1e3 * search:.1f} ms, "
+          f"contact tangent + slicing {1e3 * contacts:.1f} ms")
+    rhs = np.ones(len(free))
+    for name, order in LINEAR_SOLVERS.items():
+        times = []
+        for _ in range(3):
+            start = time.perf_counter()
+            lu = spla.splu(matrix, permc_spec=order, diag_pivot_thresh=0.0,
+                           options={"SymmetricMode": True})
+            lu.solve(rhs)
+            times.append(time.perf_counter() - start)
+        print(f"factorisation + solve, {name:16s}: {1e3 * min(times):7.1f} ms, "
+              f"fill {lu.L.nnz + lu.U.nnz:,}")
+    start = time.perf_counter()
+    spla.spsolve(matrix, rhs)
+    print(f"scipy spsolve (SuperLU, COLAMD, partial pivoting): "
+          f"{1e3 * (time.perf_counter() - start):.1f} ms")
+    if args.no_ramp:
+        return
+    start = time.perf_counter()
+    try:
+        curve = pressure_ramp(cell, np.linspace(0.0035, 0.07, 20), keep_fields=False,
+                              options=NewtonOptions())
+    except ConvergenceError as exc:
+        print(f"20-step ramp: not converged after {time.perf_counter() - start:.1f} s: {exc}")
+        return
+    t = curve.timings
+    print(f"20-step ramp: {time.perf_counter() - start:.1f} s; Newton iterations per step "
+          f"{curve.newton_iterations.tolist()}; assembly {t.assembly:.1f} s (contact search "
+          f"{t.contact_search:.1f} s), factorisation {t.factorisation:.1f} s")
+
+
+if __name__ == "__main__":
+    main()
