@@ -18,7 +18,7 @@ import scipy.sparse.linalg as spla
 from multiscale.dem.packing import read_packings, shipped_packings
 from multiscale.errors import ConvergenceError
 from multiscale.fem.cell import CellSetup, build_cell, pressure_ramp
-from multiscale.fem.solver import LINEAR_SOLVERS, NewtonOptions
+from multiscale.fem.solver import LINEAR_SOLVERS
 
 COARSE = {"contact_size_mm": 0.1, "size_mm": 2.0, "wall_size_mm": 1.0, "hinge_size_mm": 0.2}
 
@@ -71,15 +71,15 @@ def main():
         return
     start = time.perf_counter()
     try:
-        curve = pressure_ramp(cell, np.linspace(0.0035, 0.07, 20), keep_fields=False,
-                              options=NewtonOptions())
+        curve = pressure_ramp(cell, np.linspace(0.0035, 0.07, 20), keep_fields=False)
     except ConvergenceError as exc:
         print(f"20-step ramp: not converged after {time.perf_counter() - start:.1f} s: {exc}")
         return
     t = curve.timings
     print(f"20-step ramp: {time.perf_counter() - start:.1f} s; Newton iterations per step "
           f"{curve.newton_iterations.tolist()}; assembly {t.assembly:.1f} s (contact search "
-          f"{t.contact_search:.1f} s), factorisation {t.factorisation:.1f} s")
+          f"{t.contact_search:.1f} s), factorisation {t.factorisation:.1f} s; "
+          f"{t.iterations} factorisations, {t.held_pairings} held pairings")
 
 
 if __name__ == "__main__":

@@ -13,23 +13,16 @@ The reference that the ring DEM's cell is checked against (DESIGN.md section 5):
   the slave (its boundary is refined at the contacts), and only the parts of two
   bodies within ``reach_mm`` of each other are searched
   (:meth:`~multiscale.fem.contact.NodeToSegment.near`).
-- **Stabilisation**: a disk that touches nothing, or touches at zero gap, has rigid
-  motions the elastic stiffness does not hold. The Newton tangent gets
-  :math:`k_g = \alpha E h` on the diagonal of every disk node's dofs (``alpha =
-  stabilisation``, default 1e-6: 0.035 N/mm per node), the residual does not
-  (:meth:`multiscale.fem.solver.Model.set_regularisation`): the converged state is
-  that of the unstabilised problem, whatever alpha. A true spring to ground was
-  tried first: one weak enough to be negligible (alpha = 1e-12, its force 1e-7 of the
-  contacts') leaves the updates of the disks' free motions unbounded (Newton's
-  iterations diverge, disks thrown by millimetres), one that converges (1e-6) takes
-  several per cent of the load.
-- **First load step**: the disks start stress-free at zero gap; the first step is
-  taken by continuation in the penalty (1e-4 of it, then x10 per stage,
-  :func:`_first_step`).
-- **Status**: the model builds (mesh, contacts, hubs, loaded face, cavity), but
-  Newton's method does not yet reach its tolerance on the jammed packings: with the
-  tangent-only stabilisation the iterations converge linearly and stall near
-  1e-5 N (see docs/fem.md, "One cell with its disks").
+- **Disks' rotation**: frictionless disks are free to turn about their centres (a
+  zero-energy mode); one linear constraint per disk holds it
+  (:func:`_rotation_rows`, spring ``rotation_stiffness`` E h, in forces and tangent).
+  It works only against a rotation the contacts do not drive: x100 on it changes the
+  answer by < 1e-4 (tests/fem/test_cell.py).
+- **Iteration**: :data:`CELL_OPTIONS`, the damped Newton (Levenberg-Marquardt)
+  iteration on the total potential energy with the contacts' active set predicted by
+  each update (:func:`multiscale.fem.solver.solve`): the disks' free translations and
+  the gaps that open or close within an update are handled by the iteration, not by
+  springs, so the converged state is that of the undamped problem.
 - **Loads** (the cell's loads in the ring):
 
   * ``pressure``: a uniform pressure P (MPa) on the outer face of the outer wall
@@ -75,6 +68,7 @@ from multiscale.fem.solver import Model, NewtonOptions, Part, Timings, solve
 from multiscale.geometry import Ring
 
 __all__ = [
+    "CELL_OPTIONS",
     "CellCurve",
     "CellModel",
     "CellSetup",
@@ -105,8 +99,8 @@ class CellSetup:
     particle, wall : Material
     penalty : float
         beta of :mod:`multiscale.fem.contact`.
-    stabilisation : float
-        alpha of the disks' springs to ground, k = alpha E h per node (module docstring).
+    rotation_stiffness : float
+        The disks' rotation constraint's spring, in E h (module docstring).
     contact_size_mm, grading, size_mm, wall_size_mm, hinge_size_mm : float
         The mesh (:func:`multiscale.fem.meshing.cell_with_disks`): the size at the
         contacts, their grading, the far size (inside the disks), the size in the walls
@@ -134,7 +128,7 @@ class CellSetup:
     particle: Material = field(default_factory=Material)
     wall: Material = field(default_factory=Material)
     penalty: float = DEFAULT_PENALTY
-    stabilisation: float = 1e-6
+    rotation_stiffness: float = 1.0
     contact_size_mm: float = 0.05
     grading: float = 4.0
     size_mm: float = 2.0
@@ -168,7 +162,7 @@ class CellSetup:
             object.__setattr__(self, name, positive_length(name, getattr(self, name)))
         object.__setattr__(self, "tangent_margin_mm",
                            nonnegative_length("tangent_margin_mm", self.tangent_margin_mm))
-        for name in ("penalty", "grading", "stabilisation"):
+        for name in ("penalty", "grading", "rotation_stiffness"):
             object.__setattr__(self, name, positive(name, getattr(self, name)))
         if self.particle.plane != self.wall.plane:
             raise ParameterError("particle and wall must use the same plane idealisation, got "
@@ -278,7 +272,7 @@ class CellModel:
     cavity : (c,) node indices
         The walls' inner boundary loop, in order.
     disk_dofs : (d,) int
-        The dofs of the disks' nodes (their springs to ground).
+        The dofs of the disks' nodes.
     """
 
     setup: CellSetup
@@ -418,8 +412,42 @@ def _outer_face(setup, fem_mesh, points):
     return edges[face], normal * sign[:, None]
 
 
+#: The rotation constraint's nodes: those within this fraction of the radius of the
+#: disk's centre (away from its contacts), the centre node itself excluded.
+_ROTATION_CORE = 0.5
+
+
+def _rotation_rows(model, fem_mesh, setup):
+    r"""One row per disk (n_disks, n_dofs): the least-squares rotation of the disk's
+    nodes within :data:`_ROTATION_CORE` of its radius of its centre, times their rms
+    arm, :math:`\ell(u) = \sum_i a_i^\perp\cdot u_i / (n\,\bar a)` (mm; arms
+    :math:`a_i` from the nodes' centroid, so that a translation gives 0 and the
+    constraint's force on the disk has no resultant, only a moment)."""
+    import scipy.sparse as sp
+
+    rows, columns, values = [], [], []
+    for k, (centre, radius) in enumerate(zip(setup.centres_mm, setup.radii_mm, strict=True)):
+        nodes = np.unique(model.mesh.t[:, fem_mesh.elements(f"disk_{k}")])
+        arm = model.points[nodes] - centre
+        distance = np.linalg.norm(arm, axis=1)
+        core = (distance <= _ROTATION_CORE * radius) & (distance > 1e-9 * radius)
+        if np.count_nonzero(core) < 3:  # a coarse disk: its nearest nodes
+            core = np.argsort(np.where(distance > 1e-9 * radius, distance, np.inf))[:6]
+        nodes = nodes[core]
+        arm = model.points[nodes] - model.points[nodes].mean(axis=0)  # no net force
+        rms = math.sqrt(float(np.mean(np.sum(arm ** 2, axis=1))))
+        tangent = np.column_stack([-arm[:, 1], arm[:, 0]]) / (len(nodes) * rms)
+        for c in (0, 1):
+            rows.append(np.full(len(nodes), k))
+            columns.append(model.nodal_dofs[c, nodes])
+            values.append(tangent[:, c])
+    return sp.csr_matrix((np.concatenate(values), (np.concatenate(rows),
+                                                    np.concatenate(columns))),
+                         shape=(len(setup.radii_mm), model.n_dofs))
+
+
 def build_cell(setup: CellSetup, mesh_dir=None) -> CellModel:
-    """Mesh the cell, and build its model with contacts, stabilisation, hubs and faces."""
+    """Mesh the cell, and build its model with contacts, rotation constraints, hubs and faces."""
     ring = setup.ring
     mirror = setup.axis if setup.symmetric else None
     fem_mesh = meshing.cell_with_disks(
@@ -436,7 +464,8 @@ def build_cell(setup: CellSetup, mesh_dir=None) -> CellModel:
     e_p, e_w = setup.particle.youngs_modulus_mpa, setup.wall.youngs_modulus_mpa
     disk_nodes = np.unique(np.concatenate([model.mesh.t[:, fem_mesh.elements(f"disk_{k}")]
                                            .ravel() for k in range(n_disks)]))
-    model.set_regularisation(model.node_dofs(disk_nodes), setup.stabilisation * e_p * h)
+    model.add_linear_penalty(_rotation_rows(model, fem_mesh, setup),
+                             setup.rotation_stiffness * e_p * h)
 
     loop = setup.loop
     contacts, master_walls = [], []
@@ -582,10 +611,14 @@ def _ramp(cell: CellModel, kind, pressures, shears, options, progress, keep_fiel
         return np.interp(step, np.arange(len(path_p)), path_p) * unit
 
     timings = Timings()
-    first = _first_step(cell, fixed, prescribed, external, options, timings)
-    results = [first] + solve(model, steps[1:], fixed, prescribed, external, options,
-                              progress=progress, timings=timings, initial=first.u,
-                              start_load=1.0)
+    if options.damping > 0.0:
+        results = solve(model, steps, fixed, prescribed, external, options,
+                        progress=progress, timings=timings)
+    else:
+        first = _first_step(cell, fixed, prescribed, external, options, timings)
+        results = [first] + solve(model, steps[1:], fixed, prescribed, external, options,
+                                  progress=progress, timings=timings, initial=first.u,
+                                  start_load=1.0)
     outer_dofs = model.nodal_dofs[:, outer]
     all_dofs = model.nodal_dofs[:, np.concatenate([inner, outer])]
     forces = [cell.contact_forces(s.contacts) for s in results]
@@ -602,6 +635,11 @@ def _ramp(cell: CellModel, kind, pressures, shears, options, progress, keep_fiel
         n_unknowns=model.n_dofs - len(fixed), timings=timings,
         fields=_frames(model, results, steps) if keep_fields else None)
 
+
+#: The cell's Newton options: the damped (Levenberg-Marquardt) iteration of
+#: :func:`multiscale.fem.solver.solve` on the total potential energy, a gap changing by
+#: at most 0.5 mm per update; ``max_iterations`` counts factorisations.
+CELL_OPTIONS = NewtonOptions(damping=1e-8, max_iterations=150, max_gap_change_mm=0.5)
 
 #: The penalty's scale in the stages of the first load step (continuation).
 _STAGES = (1e-4, 1e-3, 1e-2, 1e-1, 1.0)
@@ -653,7 +691,7 @@ def pressure_ramp(cell: CellModel, pressures_mpa, options: NewtonOptions | None 
     """
     pressures = _path("pressures_mpa", pressures_mpa, allow_negative=False)
     return _ramp(cell, "pressure", pressures, np.zeros_like(pressures),
-                 options or NewtonOptions(), progress, keep_fields)
+                 options or CELL_OPTIONS, progress, keep_fields)
 
 
 def shear_ramp(cell: CellModel, shears_mm, pressure_mpa: float = 0.0, preload_steps: int = 4,
@@ -677,7 +715,7 @@ def shear_ramp(cell: CellModel, shears_mm, pressure_mpa: float = 0.0, preload_st
         shears = np.concatenate([np.zeros(len(pre)), shears])
     else:
         pressures = np.zeros(len(shears))
-    return _ramp(cell, "shear", pressures, shears, options or NewtonOptions(), progress,
+    return _ramp(cell, "shear", pressures, shears, options or CELL_OPTIONS, progress,
                  keep_fields)
 
 

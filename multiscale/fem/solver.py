@@ -79,18 +79,31 @@ class NewtonOptions:
 
     ``rtol``: residual over scale; ``max_iterations`` per attempt;
     ``max_cutbacks``: how many times a failing load increment is halved;
-    ``linear_solver``: one of :data:`LINEAR_SOLVERS`.
+    ``linear_solver``: one of :data:`LINEAR_SOLVERS`;
+    ``damping``: the first Levenberg-Marquardt factor lambda (0: plain Newton, the
+    default; > 0: the globalised iteration of :func:`solve`, then ``max_iterations``
+    counts every linear solve, rejected trials included);
+    ``max_gap_change_mm``: with damping, a trial that changes a contact gap by more than
+    this (linearised, mm) is rejected as if it raised the energy (a body must not be
+    thrown through another, where the penalty energy would be low again).
     """
 
     rtol: float = 1e-6
     max_iterations: int = 30
     max_cutbacks: int = 4
     linear_solver: str = "superlu-mmd"
+    damping: float = 0.0
+    max_gap_change_mm: float = float("inf")
 
     def __post_init__(self):
         if self.linear_solver not in LINEAR_SOLVERS:
             raise ParameterError(f"linear_solver must be one of {', '.join(LINEAR_SOLVERS)}, "
                                  f"got {self.linear_solver!r}")
+        if not (np.isfinite(self.damping) and self.damping >= 0.0):
+            raise ParameterError(f"damping must be a finite number >= 0, got {self.damping!r}")
+        if not self.max_gap_change_mm > 0.0:
+            raise ParameterError(f"max_gap_change_mm must be > 0 mm, got "
+                                 f"{self.max_gap_change_mm!r}")
 
 
 @dataclass
@@ -197,6 +210,23 @@ class Model:
         values = np.broadcast_to(np.asarray(stiffness_n_per_mm, float), dofs.shape)
         self._regularisation = sp.csr_matrix((values, (dofs, dofs)),
                                              shape=(self.n_dofs, self.n_dofs))
+
+    def add_linear_penalty(self, rows, stiffness_n_per_mm) -> None:
+        r"""Add the energy :math:`\tfrac12 \sum_j k_j (c_j \cdot u)^2` of linear
+        constraints ``rows`` (m, n_dofs), sparse, each held by a spring ``k_j`` (N/mm):
+        in the forces and the tangent (a real stiffness, unlike the regularisation)."""
+        rows = sp.csr_matrix(rows)
+        k = np.broadcast_to(np.asarray(stiffness_n_per_mm, float), (rows.shape[0],))
+        self._linear = (self._linear + rows.T @ sp.diags(k) @ rows).tocsr()
+
+    def energy(self, u: np.ndarray, states, external: np.ndarray) -> float:
+        r"""Total potential energy, N mm: :math:`\tfrac12 u^T K u + \sum \tfrac12 k
+        \langle -g\rangle^2 - f_\mathrm{ext}\cdot u` (linear parts only; the
+        regularisation is not part of it)."""
+        if self.nonlinear:
+            raise ParameterError("the energy is written for linear parts only")
+        contact = sum(0.5 * float(s.stiffness @ s.penetration ** 2) for s in states)
+        return 0.5 * float(u @ (self._linear @ u)) + contact - float(external @ u)
 
     def _pad(self, matrix):
         extra = self.n_dofs - self.n_u
@@ -315,6 +345,162 @@ def _newton(model, u, fixed, free, values, external, options, timings):
     return None, None, options.max_iterations, residual_norm, None
 
 
+#: Levenberg-Marquardt: lambda's factor after an accepted trial and after a rejected
+#: one, its floor (relative to the diagonal; the last iterations are Newton's), and the
+#: most active-set passes of one update.
+_LM_SHRINK, _LM_GROW, _LM_FLOOR, _ACTIVE_PASSES = 1.0 / 3.0, 4.0, 1e-10, 8
+#: lambda after a rejection from below it
+_LM_RESTART = 1e-6
+#: A lambda this large (the update a short gradient step) that still fails: the
+#: energy is not smooth there (a pairing switch), and the pairing is held.
+_LM_STALL = 1.0
+#: ... or this many rejected trials in one load step.
+_LM_HOLD_AFTER = 2
+
+
+def _evaluate(model, u, timings, held=None):
+    """Internal forces and tangent (contacts apart) and the contact states at ``u``
+    (each node on its nearest edge, or on the ``held`` pairings)."""
+    start = time.perf_counter()
+    with np.errstate(invalid="ignore", divide="ignore"):
+        force, stiffness = model.internal(u)
+    search = time.perf_counter()
+    states = model.contact_states(u, held)
+    timings.contact_search += time.perf_counter() - search
+    timings.assembly += time.perf_counter() - start
+    return force, stiffness, states
+
+
+def _contact_forces(states):
+    return sum((s.residual() for s in states), 0.0)
+
+
+def _update(stiffness, states, elastic_residual, free, lam, options, timings):
+    r"""The damped update of the contacts' piecewise-quadratic model.
+
+    With the gaps linearised, :math:`g + G\,\Delta u`, the contact force of a node is
+    :math:`k\langle -(g + G\Delta u)\rangle`: the update solves
+    :math:`(K + G_A^T k G_A + \lambda D)\,\Delta u = -(r_\mathrm{el} + G_A^T k g_A)` for
+    the set A of nodes whose *predicted* gap is closed, starting from the nodes closed
+    now and repeating while A changes (a primal-dual active set; at most
+    :data:`_ACTIVE_PASSES` factorisations). A gap that the update closes is then seen
+    by the update itself, not only at the next iteration after the bodies have passed
+    through each other. Returns (du on the free dofs or None, factorisations).
+    """
+    masks = [s.gap <= s.margin for s in states]
+    du, passes = None, 0
+    while passes < _ACTIVE_PASSES:
+        passes += 1
+        matrix = stiffness
+        rhs = elastic_residual.copy()
+        for state, mask in zip(states, masks, strict=True):
+            k = state.stiffness * mask
+            matrix = matrix + state.jacobian.T @ sp.diags(k) @ state.jacobian
+            rhs = rhs + state.jacobian.T @ (k * state.gap)
+        matrix = matrix[free][:, free].tocsc()
+        diagonal = matrix.diagonal()
+        diagonal = np.where(diagonal > 0.0, diagonal, diagonal.max())
+        start = time.perf_counter()
+        try:
+            lu = spla.splu((matrix + sp.diags(lam * diagonal)).tocsc(),
+                           permc_spec=LINEAR_SOLVERS[options.linear_solver],
+                           diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+            du = -lu.solve(rhs[free])
+        except RuntimeError:  # singular: a body without support
+            du = None
+        timings.factorisation += time.perf_counter() - start
+        timings.iterations += 1
+        if du is None or not np.all(np.isfinite(du)):
+            return None, passes
+        step = np.zeros(len(rhs))
+        step[free] = du
+        new = [s.gap + s.jacobian @ step <= 0.0 for s in states]
+        if all(np.array_equal(a, b) for a, b in zip(masks, new, strict=True)):
+            break
+        masks = new
+    return du, passes
+
+
+def _levenberg_marquardt(model, u, fixed, free, values, external, options, timings):
+    r"""Damped Newton iterations at one load, on the total potential energy.
+
+    Each trial is the update of :func:`_update` (damping :math:`\lambda D`, D the
+    diagonal of the tangent); it is accepted if the energy (:meth:`Model.energy`) falls
+    (or, within its round-off, if the residual falls) and no contact gap changes by
+    more than ``max_gap_change_mm``; then :math:`\lambda \leftarrow \lambda/3` (down to
+    1e-10), else :math:`\lambda \leftarrow 4\lambda` and the trial is repeated. The
+    damping bounds the updates of bodies that their contacts do not hold (a free
+    translation), and it lives only in the iteration: the converged state solves
+    :math:`r_f = 0`, the criterion of :func:`_newton`. Returns as :func:`_newton`
+    (iterations: factorisations, rejected trials and active-set passes included).
+    """
+    u = u.copy()
+    u[fixed] = values
+    lam = options.damping
+    held = None
+    force, stiffness, states = _evaluate(model, u, timings)
+    merit = model.energy(u, states, external)
+    solves, rejected = 0, 0
+    while True:
+        residual = force + _contact_forces(states) - external
+        scale = max(np.linalg.norm(external), np.linalg.norm(residual[fixed]), 1e-12)
+        residual_norm = float(np.linalg.norm(residual[free]))
+        if not np.isfinite(residual_norm):
+            return None, None, solves, residual_norm, None
+        if residual_norm <= options.rtol * scale:
+            if held is None or model.pairings_hold(u, held):
+                log.debug("converged: %d factorisations (%d rejected trials)", solves,
+                          rejected)
+                return u, residual + external, solves, residual_norm, states
+            log.debug("the held pairing no longer holds; released")
+            held, lam = None, options.damping
+            force, stiffness, states = _evaluate(model, u, timings)
+            merit = model.energy(u, states, external)
+            continue
+        while True:
+            if solves >= options.max_iterations:
+                return None, None, solves, residual_norm, None
+            du, passes = _update(stiffness, states, force - external, free, lam, options,
+                                 timings)
+            solves += passes
+            accepted = False
+            if du is not None:
+                step = np.zeros(model.n_dofs)
+                step[free] = du
+                change = max((float(np.max(np.abs(s.jacobian @ step))) for s in states
+                              if len(s.gap)), default=0.0)
+                if change <= options.max_gap_change_mm:
+                    trial = u + step
+                    t_force, t_stiffness, t_states = _evaluate(model, trial, timings, held)
+                    t_merit = model.energy(trial, t_states, external)
+                    roundoff = 1e-11 * (abs(merit) + abs(float(external @ trial)) + 1e-300)
+                    t_norm = float(np.linalg.norm(
+                        (t_force + _contact_forces(t_states) - external)[free]))
+                    accepted = np.isfinite(t_merit) and (
+                        t_merit < merit or (t_merit <= merit + roundoff
+                                            and t_norm < residual_norm))
+                    log.debug("  trial: lambda %.1e, %d passes, accepted %s, energy "
+                              "%.9e -> %.9e, residual %.3e -> %.3e", lam, passes, accepted,
+                              merit, t_merit, residual_norm, t_norm)
+            if accepted:
+                u, force, stiffness, states, merit = trial, t_force, t_stiffness, t_states, \
+                    t_merit
+                lam = max(lam * _LM_SHRINK, _LM_FLOOR)
+                break
+            rejected += 1
+            lam = max(lam * _LM_GROW, _LM_RESTART)
+            if held is None and (lam > _LM_STALL or rejected >= _LM_HOLD_AFTER):
+                # even a short gradient step fails: a node on a master vertex, where the
+                # nearest-edge pairing (and the force's direction) jumps; hold it
+                held = [state.pairing for state in states]
+                timings.held_pairings += 1
+                lam = options.damping
+                force, stiffness, states = _evaluate(model, u, timings, held)
+                merit = model.energy(u, states, external)
+                log.debug("the update stalls; the contact pairing is held")
+                break
+
+
 def solve(model: Model, loads, fixed_dofs, prescribed, external,
           options: NewtonOptions | None = None, progress: bool = False,
           timings: Timings | None = None, initial: np.ndarray | None = None,
@@ -366,7 +552,8 @@ def solve(model: Model, loads, fixed_dofs, prescribed, external,
         cutbacks = 0
         while targets:
             target = targets[-1]
-            trial, reactions, its, residual, states = _newton(
+            iterate = _levenberg_marquardt if options.damping > 0.0 else _newton
+            trial, reactions, its, residual, states = iterate(
                 model, u, fixed, free, prescribed(target), external(target), options, timings)
             iterations += its
             if trial is None:

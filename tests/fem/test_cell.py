@@ -1,6 +1,6 @@
 """One cell with its disks (multiscale.fem.cell): the model's geometry, loads and input
-checks. Coarse meshes; the Newton ramps of the jammed packings do not converge yet
-(docs/fem.md, "One cell with its disks"), so no test runs one."""
+checks, and the 7-disk packing's pressure ramp (coarse mesh, two steps): converged,
+balanced, independent of the disks' rotation constraint and of the penalty, written."""
 
 import numpy as np
 import pytest
@@ -32,6 +32,91 @@ def centred(tmp_path_factory):
     centre, diameter = symmetric_disk(clearance_mm=0.2)
     return build_cell(CellSetup([centre], [diameter], symmetric=True, **COARSE),
                       mesh_dir=tmp_path_factory.mktemp("cell1"))
+
+
+PRESSURES = [0.01, 0.02]
+
+
+@pytest.fixture(scope="module")
+def seven_ramp(seven):
+    return pressure_ramp(seven, PRESSURES)
+
+
+def _answer(curve):
+    return np.concatenate([curve.inward_displacement_mm, curve.area_strain,
+                           np.array(list(curve.contact_forces_n.values())).ravel()])
+
+
+def test_seven_disk_ramp_converges_and_its_forces_balance(seven, seven_ramp):
+    curve = seven_ramp
+    assert np.all(curve.newton_iterations >= 1)
+    # the held hubs' reactions balance the pressure's resultant on the free nodes (the
+    # part on the hubs' own nodes goes straight to the supports)
+    model = seven.model
+    held = np.concatenate([seven.hubs[i] for i in seven.corner_hubs])
+    free = np.setdiff1d(np.arange(model.mesh.nvertices), held)
+    unit = seven.pressure_forces(1.0)
+    resultant = np.array([unit[model.nodal_dofs[c, free]].sum() for c in (0, 1)])
+    for pressure, reaction in zip(PRESSURES, curve.hub_reaction_n, strict=True):
+        np.testing.assert_allclose(reaction, -pressure * resultant,
+                                   atol=1e-5 * pressure * np.linalg.norm(resultant))
+    # the disks carry load, every contact pushes, and the cell shrinks with P
+    forces = np.array(list(curve.contact_forces_n.values()))
+    assert np.all(forces >= 0.0) and forces[:, -1].max() > 0.1
+    assert 0.0 < curve.area_strain[0] < curve.area_strain[1]
+    assert 0.0 < curve.inward_displacement_mm[0] < curve.inward_displacement_mm[1]
+
+
+def test_each_contact_acts_equally_on_both_bodies(seven, seven_ramp):
+    # Newton's third law per contact pair at the last step: the penalty forces on the
+    # slave nodes and on the master edges' nodes sum to zero
+    model = seven.model
+    u = np.zeros(model.n_dofs)
+    u[model.nodal_dofs.T] = seven_ramp.fields.displacement[-1]
+    for contact in model.contacts:
+        forces = -contact.evaluate(u).residual()
+        slave = [forces[model.nodal_dofs[c, contact.nodes]].sum() for c in (0, 1)]
+        master = [forces[model.nodal_dofs[c, np.unique(contact.master)]].sum() for c in (0, 1)]
+        np.testing.assert_allclose(np.add(slave, master), 0.0,
+                                   atol=1e-12 * (1.0 + np.linalg.norm(slave)))
+
+
+def test_the_rotation_constraint_does_not_change_the_answer(tmp_path, seven_ramp):
+    centres, diameters = _packing("N7")
+    stiff = build_cell(CellSetup(centres, diameters, rotation_stiffness=100.0, **COARSE),
+                       mesh_dir=tmp_path)
+    other = _answer(pressure_ramp(stiff, PRESSURES, keep_fields=False))
+    reference = _answer(seven_ramp)
+    np.testing.assert_allclose(other, reference, rtol=1e-4, atol=1e-6 * reference.max())
+
+
+@pytest.mark.slow
+def test_doubling_the_penalty_changes_the_answer_by_less_than_a_percent(tmp_path, seven_ramp):
+    centres, diameters = _packing("N7")
+    stiff = build_cell(CellSetup(centres, diameters, penalty=400.0, **COARSE),
+                       mesh_dir=tmp_path)
+    other = pressure_ramp(stiff, PRESSURES, keep_fields=False)
+    np.testing.assert_allclose(other.inward_displacement_mm, seven_ramp.inward_displacement_mm,
+                               rtol=0.01)
+    np.testing.assert_allclose(other.area_strain, seven_ramp.area_strain, rtol=0.01)
+    big = np.array(list(seven_ramp.contact_forces_n.values()))
+    np.testing.assert_allclose(np.array(list(other.contact_forces_n.values())), big,
+                               atol=0.01 * big.max())
+
+
+def test_a_converged_ramp_writes_fields_that_read_back(tmp_path, seven_ramp):
+    import meshio
+
+    from multiscale.fem.cell import write_cell
+    files = write_cell(seven_ramp, tmp_path)
+    assert files[0].read_text().count("\n") == len(PRESSURES) + 1
+    pieces = sorted(tmp_path.glob("*.vtu"))
+    assert len(pieces) == len(PRESSURES)
+    mesh = meshio.read(pieces[-1])
+    assert mesh.points.shape[0] == len(seven_ramp.fields.points)
+    np.testing.assert_allclose(mesh.point_data["displacement_mm"][:, :2],
+                               seven_ramp.fields.displacement[-1], rtol=1e-6, atol=1e-12)
+    assert np.abs(mesh.point_data["displacement_mm"]).max() > 0.0
 
 
 def test_symmetric_mesh_is_its_own_mirror_image(centred):
