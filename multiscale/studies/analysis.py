@@ -161,6 +161,8 @@ class ShearCurve:
         States up to the largest force.
     rearranged : bool array
     dissipated_nmm : array
+    ended : str
+        Why its loading stopped (:attr:`multiscale.ring.ramp.Ramp.ended`).
     """
 
     pressure_mpa: float
@@ -176,6 +178,7 @@ class ShearCurve:
     loading: np.ndarray
     rearranged: np.ndarray
     dissipated_nmm: np.ndarray
+    ended: str = ""
 
 
 def shear_curve(model: RingModel, ramp: Ramp, nominal_pressure_mpa: float | None = None
@@ -202,7 +205,8 @@ def shear_curve(model: RingModel, ramp: Ramp, nominal_pressure_mpa: float | None
         b_mm=np.array([f.semi_minor for f in fits]),
         ellipse_rms_mm=np.array([f.rms_residual for f in fits]),
         ring_rotation_deg=ring_rotation_deg(model, ramp), loading=up,
-        rearranged=ramp.column("rearranged"), dissipated_nmm=ramp.column("dissipated_nmm"))
+        rearranged=ramp.column("rearranged"), dissipated_nmm=ramp.column("dissipated_nmm"),
+        ended=ramp.ended)
 
 
 def fit_shear(curve: ShearCurve, force_window_n: tuple[float, float]

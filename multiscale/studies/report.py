@@ -223,6 +223,7 @@ def summary_text(title: str, seconds: float, reused: int, n_ramps: int,
     if ensemble:
         lines += ["", "In the ensemble mean (yes/no) and in k of n realisations:", ""]
         lines += analysis.verdict.table_lines()
+    lines += _endings_lines(confs)
     lines += _estimate_lines(confs)
     caveats = analysis.verdict.caveats
     if caveats:
@@ -245,6 +246,35 @@ def summary_text(title: str, seconds: float, reused: int, n_ramps: int,
               "`shear_P_max_force.vtu`) and every ramp as a ParaView time series "
               "(`bulk.pvd`, `shear_P.pvd`).", ""]
     return "\n".join(lines)
+
+
+def shear_endings(conf) -> dict[str, int]:
+    """How the loading of ``conf``'s shear ramps ended (every sheared realisation): the
+    count of each :attr:`multiscale.ring.ramp.Ramp.ended` (its reason, before any ``:``)."""
+    counts: dict[str, int] = {}
+    for run in conf.sheared:
+        for curve in run.shears:
+            reason = curve.ended.split(":")[0] or "not recorded"
+            counts[reason] = counts.get(reason, 0) + 1
+    return dict(sorted(counts.items()))
+
+
+def _endings_lines(confs) -> list[str]:
+    """The table of how the shear ramps' loading ended, per configuration."""
+    endings = {c.name: shear_endings(c) for c in confs}
+    if not any(endings.values()):
+        return []
+    lines = ["", "## How the shear ramps ended", "",
+             "The loading of a shear ramp ends at the largest force (`force`), at the "
+             "largest travel (`displacement`), where its reaction stops rising (`plateau`: "
+             "with friction, the ring slides on its sheet), or at the last converged state "
+             "before a step that collapsed (`collapse`) or that FIRE did not converge "
+             "(`not converged`); G is fitted on the loading branch up to there.", "",
+             "| configuration | ramps | endings |", "|---|---|---|"]
+    for name, counts in endings.items():
+        text = ", ".join(f"{k} {v}" for k, v in counts.items())
+        lines.append(f"| {name} | {sum(counts.values())} | {text} |")
+    return lines
 
 
 def _estimate_lines(confs) -> list[str]:

@@ -131,3 +131,16 @@ def test_the_heaviest_tasks_start_first():
     spec = StudySpec.from_mapping(two, source="two")
     assert task_order(spec) == [(0, 0), (1, 0), (0, 1), (1, 1)]
     assert task_order(spec, rows=[100, 400]) == [(1, 0), (1, 1), (0, 0), (0, 1)]
+
+
+def test_the_summary_says_how_every_shear_ramp_ended(tiny):
+    """One line per configuration: the sheared realisations' ramps counted by the reason
+    their loading stopped, the same as the ramps' own records."""
+    _, serial, _ = tiny
+    reasons = [json.loads(p.read_text())["ended"].split(":")[0]
+               for p in sorted(serial.out.glob("*/r*/shear_*.json"))]
+    assert reasons
+    counts = {r: reasons.count(r) for r in sorted(set(reasons))}
+    line = f"| one 45 mm disk | {len(reasons)} | " + ", ".join(
+        f"{k} {v}" for k, v in counts.items()) + " |"
+    assert line in (serial.out / "summary.md").read_text()
