@@ -328,6 +328,8 @@ class ConfigurationAnalysis:
     sheet_plateau_n : float or None
         With the sheet's drag: the hand estimate of the reaction at which the ring slides
         on its sheet (:func:`sheet_plateau_n`), N.
+    sheet_walls_plateau_n : float or None
+        The same for the walls alone (the disks left behind), N.
     """
 
     name: str
@@ -344,6 +346,7 @@ class ConfigurationAnalysis:
     seed: int = 0
     common_compression: CompressionFraction | None = None
     sheet_plateau_n: float | None = None
+    sheet_walls_plateau_n: float | None = None
 
     @property
     def sheared(self) -> bool:
@@ -410,10 +413,11 @@ def analyse_configuration(run: RealisationRun) -> ConfigurationAnalysis:
     estimates = hand_estimates(model.ring, model.stiffness, model.radii_mm, model.disk_cells)
     return ConfigurationAnalysis(run.name, e, bc, curves, fits, tuple(window), rows,
                                  compression, trends, estimates, run.realisation, run.seed,
-                                 common, sheet_plateau_n(model))
+                                 common, sheet_plateau_n(model),
+                                 sheet_plateau_n(model, disks=False))
 
 
-def sheet_plateau_n(model: RingModel) -> float | None:
+def sheet_plateau_n(model: RingModel, disks: bool = True) -> float | None:
     r"""The reaction at which the sheared ring slides on its sheet, N (None without the
     sheet's drag).
 
@@ -421,11 +425,14 @@ def sheet_plateau_n(model: RingModel) -> float | None:
     :math:`\mu_s W_i` at its distance from the clamp; for parts spread evenly over a
     circle of radius R through the clamp the mean distance is :math:`4R/\pi`, and the
     grip pulls at the arm 2R: :math:`F = \mu_s W (4R/\pi)/(2R) = (2/\pi) \mu_s W`.
+    ``disks=False``: the walls' weight only, the lower bound where the disks touch no wall
+    and stay where they are (a loose single disk in its cell).
     """
     from multiscale.ring.friction import weights_n
 
     fr = model.friction
     if not fr.active or fr.substrate_mu <= 0.0:
         return None
-    nodes, disks = weights_n(model, fr.infill)
-    return 2.0 / math.pi * fr.substrate_mu * float(nodes.sum() + disks.sum())
+    nodes, disk_weights = weights_n(model, fr.infill)
+    weight = float(nodes.sum() + (disk_weights.sum() if disks else 0.0))
+    return 2.0 / math.pi * fr.substrate_mu * weight

@@ -326,14 +326,17 @@ def _estimate_lines(confs) -> list[str]:
             continue
         tops = [float(np.max(r.shears[0].force_n)) for r in c.sheared if r.shears]
         top = f"{np.mean(tops):.3g} N" if tops else "not measured"
+        walls = c.first.sheet_walls_plateau_n
         lines.append(f"- {c.name}: G is set by the sheet's drag, not by the hinges "
                      "(shear_estimate counts the hinges only): the ring slides on its "
                      f"sheet, the largest reaction at the lowest pressure is {top} (mean "
                      "of the sheared realisations) against the hand estimate of the "
                      "sliding ring, (2/pi) mu_s W = "
                      f"{plateau:.3g} N (the ring turning about its clamp, its weight "
-                     "dragged at a mean arm 4R/pi, pulled at 2R); G is the small-strain "
-                     "slope of the drag's stick springs and the hinges up to half of it.")
+                     "dragged at a mean arm 4R/pi, pulled at 2R), or "
+                     f"{walls:.3g} N for the walls alone (disks that touch no wall are "
+                     "left behind); G is the small-strain slope of the drag's stick "
+                     "springs and the hinges up to half of it.")
     return lines
 
 

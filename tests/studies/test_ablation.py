@@ -42,6 +42,10 @@ def test_the_sliding_rings_hand_estimate_is_its_drag_over_the_arms():
 
     model = RingModel.build(fill="studies/packings/N7/packings.json:0", friction=Friction())
     assert sheet_plateau_n(model) == pytest.approx(2.0 / math.pi, rel=0.01)
+    # the walls alone: their printed 0.56 N of the ring's 1.89 N
+    walls = sheet_plateau_n(model, disks=False)
+    assert walls == pytest.approx(2.0 / math.pi * 0.53 * 0.558, rel=0.01)
+    assert walls < sheet_plateau_n(model)
     assert sheet_plateau_n(RingModel.build(fill="empty")) is None
     dry = RingModel.build(fill="empty", friction=replace(Friction(), substrate_mu=0.0))
     assert sheet_plateau_n(dry) is None
