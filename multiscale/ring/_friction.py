@@ -136,15 +136,15 @@ def contact_start(x0, n_nodes, radii, half_t, bonds, pp, eps_pp, alpha_pp, pw, e
 
 
 @njit(cache=True, inline="always")
-def disk_wall_friction(x, f, c, j, d_, a, b, s, dx, dy, dist, gap, rot0, radii, half_t,
-                       eps_pw, alpha_pw, mu_pw, x0, ut_pw, start_pw, update, new_ut_pw):
+def disk_wall_friction(x, f, c, j, d_, a, b, s, dx, dy, dist, gap, fn, rot0, radii, half_t,
+                       mu_pw, x0, ut_pw, start_pw, update, new_ut_pw):
     """The tangential spring of disk-wall pair ``c`` (disk ``d_`` at row ``j``) whose
     geometry at ``x`` (:func:`multiscale.dem.potentials.disk_wall`: segment a-b,
-    parameter ``s``, normal ``(dx, dy)`` of length ``dist``, ``gap``) is given: its
-    forces added to ``f``; returns ``(stored energy, dissipation)``.
+    parameter ``s``, normal ``(dx, dy)`` of length ``dist``, ``gap``) and normal force
+    ``fn`` are given: its forces added to ``f``; returns ``(stored energy, dissipation)``.
 
     Shared by :func:`friction_forces` and the normal-contact loop of
-    :func:`multiscale.ring._kernels.ring_energy_forces`, which has the geometry at hand.
+    :func:`multiscale.ring._kernels.ring_energy_forces`, which has the contact at hand.
     """
     rad = radii[d_]
     kt, fn0 = start_pw[c, 0], start_pw[c, 1]
@@ -152,7 +152,6 @@ def disk_wall_friction(x, f, c, j, d_, a, b, s, dx, dy, dist, gap, rot0, radii, 
         if update:
             new_ut_pw[c] = 0.0
         return 0.0, 0.0
-    fn = repulsive_contact(1.0 - gap / rad, eps_pw[c], rad, alpha_pw)[1]
     tx, ty = -dy / dist, dx / dist
     ex, ey = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
     e0x, e0y = x0[b, 0] - x0[a, 0], x0[b, 1] - x0[a, 1]
@@ -178,10 +177,45 @@ def disk_wall_friction(x, f, c, j, d_, a, b, s, dx, dy, dist, gap, rot0, radii, 
     return 0.5 * kt * elastic * elastic, lost
 
 
+@njit(cache=True, inline="always")
+def disk_disk_friction(x, f, c, j, k, p, q, dx, dy, r, sigma, fn, rot0, mu_pp, x0, ut_pp,
+                       start_pp, update, new_ut_pp):
+    """The tangential spring of disk pair ``c`` (disks ``p``, ``q`` at rows ``j``, ``k``,
+    touching: centres ``(dx, dy)`` apart, at the distance ``r < sigma``, normal force
+    ``fn``): its forces added to ``f``; returns ``(stored energy, dissipation)``.
+
+    Shared by :func:`friction_forces` and the normal-contact loop of
+    :func:`multiscale.ring._kernels.ring_energy_forces`, which has the contact at hand.
+    """
+    # the spring's stiffness and limit from the step's start (see the module)
+    kt, fn0 = start_pp[c, 0], start_pp[c, 1]
+    if r == 0.0 or kt < 0.0:
+        if update:
+            new_ut_pp[c] = 0.0
+        return 0.0, 0.0
+    tx, ty = -dy / r, dx / r
+    # lever arms R r / sigma: they add up to the distance of the centres
+    arm = r / sigma
+    du = ((x[j, 0] - x0[j, 0] - x[k, 0] + x0[k, 0]) * tx
+          + (x[j, 1] - x0[j, 1] - x[k, 1] + x0[k, 1]) * ty
+          - arm * (_arc(x, rot0, p) - _arc(x0, rot0, p))
+          - arm * (_arc(x, rot0, q) - _arc(x0, rot0, q)))
+    ft, elastic, lost = _coulomb(ut_pp[c] + du, kt, mu_pp * min(fn, fn0))
+    f[j, 0] -= ft * tx
+    f[j, 1] -= ft * ty
+    f[k, 0] += ft * tx
+    f[k, 1] += ft * ty
+    _add_arc(f, rot0, p, arm * ft)
+    _add_arc(f, rot0, q, arm * ft)
+    if update:
+        new_ut_pp[c] = elastic
+    return 0.5 * kt * elastic * elastic, lost
+
+
 @njit(cache=True)
 def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha_pp,
                     pw, pw_live, eps_pw, alpha_pw, mu_pp, mu_pw, kappa, x0, ut_pp, ut_pw,
-                    sub_cap, sub_k, anchor, start_pp, start_pw, walls, update, new_ut_pp,
+                    sub_cap, sub_k, anchor, start_pp, start_pw, contacts, update, new_ut_pp,
                     new_ut_pw, new_anchor):
     """Friction forces at ``x`` added to ``f``; returns ``(stored energy, dissipation)``.
 
@@ -202,8 +236,9 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
         The substrate's Coulomb force and stick stiffness per coordinate (0: none).
     start_pp, start_pw : (P, 2), (Q, 2)
         :func:`contact_start` at ``x0``.
-    walls : bool
-        Include the disk-wall springs (False: the caller's contact loop adds them with
+    contacts : bool
+        Include the contacts' springs (False: the substrate's drag only; the caller's
+        contact loops add them with :func:`disk_disk_friction` and
         :func:`disk_wall_friction`).
     update : bool
         Write the elastic elongations at ``x`` into ``new_ut_pp``, ``new_ut_pw``,
@@ -211,7 +246,7 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
     """
     stored = 0.0
     dissipated = 0.0
-    if mu_pp > 0.0:
+    if mu_pp > 0.0 and contacts:
         for c in range(pp.shape[0]):
             p, q = pp[c, 0], pp[c, 1]
             j, k = n_nodes + p, n_nodes + q
@@ -219,41 +254,29 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
             dy = x[j, 1] - x[k, 1]
             sigma = radii[p] + radii[q]
             r2 = dx * dx + dy * dy
-            # the spring's stiffness and limit from the step's start (see the module)
-            kt, fn0 = start_pp[c, 0], start_pp[c, 1]
-            if r2 >= sigma * sigma or r2 == 0.0 or kt < 0.0:
+            if r2 >= sigma * sigma:
                 if update:
                     new_ut_pp[c] = 0.0
                 continue
             r = np.sqrt(r2)
             fn = repulsive_contact(1.0 - r / sigma, eps_pp[c], sigma, alpha_pp)[1]
-            tx, ty = -dy / r, dx / r
-            # lever arms R r / sigma: they add up to the distance of the centres
-            arm = r / sigma
-            du = ((x[j, 0] - x0[j, 0] - x[k, 0] + x0[k, 0]) * tx
-                  + (x[j, 1] - x0[j, 1] - x[k, 1] + x0[k, 1]) * ty
-                  - arm * (_arc(x, rot0, p) - _arc(x0, rot0, p))
-                  - arm * (_arc(x, rot0, q) - _arc(x0, rot0, q)))
-            ft, elastic, lost = _coulomb(ut_pp[c] + du, kt, mu_pp * min(fn, fn0))
-            f[j, 0] -= ft * tx
-            f[j, 1] -= ft * ty
-            f[k, 0] += ft * tx
-            f[k, 1] += ft * ty
-            _add_arc(f, rot0, p, arm * ft)
-            _add_arc(f, rot0, q, arm * ft)
-            stored += 0.5 * kt * elastic * elastic
+            e, lost = disk_disk_friction(x, f, c, j, k, p, q, dx, dy, r, sigma, fn, rot0,
+                                         mu_pp, x0, ut_pp, start_pp, update, new_ut_pp)
+            stored += e
             dissipated += lost
-            if update:
-                new_ut_pp[c] = elastic
-    if mu_pw > 0.0 and walls:
+    if mu_pw > 0.0 and contacts:
         for t in range(pw_live.shape[0]):
             c = pw_live[t]
             d_ = pw[c, 0]
             j = n_nodes + d_
             a, b, s, dx, dy, dist, gap = disk_wall(x, j, x, bonds, pw[c, 1], half_t)
-            e, lost = disk_wall_friction(x, f, c, j, d_, a, b, s, dx, dy, dist, gap, rot0,
-                                         radii, half_t, eps_pw, alpha_pw, mu_pw, x0, ut_pw,
-                                         start_pw, update, new_ut_pw)
+            rad = radii[d_]
+            fn = 0.0
+            if gap < rad:
+                fn = repulsive_contact(1.0 - gap / rad, eps_pw[c], rad, alpha_pw)[1]
+            e, lost = disk_wall_friction(x, f, c, j, d_, a, b, s, dx, dy, dist, gap, fn, rot0,
+                                         radii, half_t, mu_pw, x0, ut_pw, start_pw, update,
+                                         new_ut_pw)
             stored += e
             dissipated += lost
     for i in range(sub_cap.shape[0]):

@@ -39,7 +39,7 @@ from multiscale.dem.potentials import (
     point_wall,
     repulsive_contact,
 )
-from multiscale.ring._friction import disk_wall_friction, friction_forces
+from multiscale.ring._friction import disk_disk_friction, disk_wall_friction, friction_forces
 from multiscale.ring._wall_contact import wall_contact_energy
 
 # indices of the energy parts (the stored ones first, then the loads' potentials); the
@@ -140,8 +140,8 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
         the disks' arc coordinates (-1: none), the history at the step's start ``x0``,
         the substrate's drag, the contacts' stiffness and force at ``x0``
         (:func:`multiscale.ring._friction.contact_start`); off when both mu are 0 and
-        ``sub_cap`` is empty. The disk-wall springs are added in the normal contacts'
-        loop, which has their geometry at hand.
+        ``sub_cap`` is empty. The contacts' springs are added in the normal contacts'
+        loops, which have their geometry and normal force at hand.
     hull_order : (M,) int
         Scratch: the outer nodes sorted along x at the last evaluation, which the cord's
         convex hull sorts again from (:func:`convex_hull`; empty: sorted afresh).
@@ -219,6 +219,11 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
         xi = 1.0 - r / sigma
         e, g = repulsive_contact(xi, eps_pp[c], sigma, alpha_pp)
         parts[CONTACT] += e
+        if mu_pp > 0.0:
+            e, lost = disk_disk_friction(x, f, c, j, k, pp[c, 0], pp[c, 1], dx, dy, r, sigma,
+                                         g, rot0, mu_pp, x0, ut_pp, start_pp, False, ut_pp)
+            parts[FRICTION] += e
+            parts[DISSIPATED] += lost
         if r > 0.0:
             g /= r
             f[j, 0] += g * dx
@@ -237,15 +242,15 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
         xi = 1.0 - gap / radii[d_]
         e, g = repulsive_contact(xi, eps_pw[c], radii[d_], alpha_pw)
         parts[CONTACT] += e
+        if mu_pw > 0.0:
+            e, lost = disk_wall_friction(x, f, c, j, d_, a, b, s, dx, dy, dist, gap, g, rot0,
+                                         radii, half_t, mu_pw, x0, ut_pw, start_pw, False,
+                                         ut_pw)
+            parts[FRICTION] += e
+            parts[DISSIPATED] += lost
         if dist > 0.0:
             g /= dist
             add_wall_force(f, j, f, a, b, s, g * dx, g * dy)
-        if mu_pw > 0.0:
-            e, lost = disk_wall_friction(x, f, c, j, d_, a, b, s, dx, dy, dist, gap, rot0,
-                                         radii, half_t, eps_pw, alpha_pw, mu_pw, x0, ut_pw,
-                                         start_pw, False, ut_pw)
-            parts[FRICTION] += e
-            parts[DISSIPATED] += lost
     # wall-wall contacts
     if ww.shape[0] > 0:
         parts[WALL] = wall_contact_energy(x, ww, bonds, wall_t, k_ww, f)
