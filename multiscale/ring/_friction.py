@@ -95,6 +95,20 @@ def _coulomb(u, kt, cap):
     return sign * cap, sign * elastic, cap * (abs(u) - elastic)
 
 
+@njit(cache=True, inline="always")
+def _spring_start(start, c, distance, length, eps, alpha, kappa):
+    """Row ``c`` of :func:`contact_start`'s array: ``(k_t, F_n^0)`` of a contact whose
+    centre-to-surface ``distance`` is below ``length`` (the overlap's scale), else
+    ``(-1, 0)``."""
+    if distance >= length:
+        start[c, 0] = -1.0
+        start[c, 1] = 0.0
+        return
+    xi0 = 1.0 - distance / length
+    start[c, 0] = kappa * repulsive_stiffness(xi0, eps, length, alpha)
+    start[c, 1] = repulsive_contact(xi0, eps, length, alpha)[1]
+
+
 @njit(cache=True)
 def contact_start(x0, n_nodes, radii, half_t, bonds, pp, eps_pp, alpha_pp, pw, eps_pw,
                   alpha_pw, kappa):
@@ -111,27 +125,13 @@ def contact_start(x0, n_nodes, radii, half_t, bonds, pp, eps_pp, alpha_pp, pw, e
         j, k = n_nodes + p, n_nodes + q
         d0x = x0[j, 0] - x0[k, 0]
         d0y = x0[j, 1] - x0[k, 1]
-        sigma = radii[p] + radii[q]
         r0 = np.sqrt(d0x * d0x + d0y * d0y)
-        if r0 >= sigma:
-            start_pp[c, 0] = -1.0
-            start_pp[c, 1] = 0.0
-            continue
-        xi0 = 1.0 - r0 / sigma
-        start_pp[c, 0] = kappa * repulsive_stiffness(xi0, eps_pp[c], sigma, alpha_pp)
-        start_pp[c, 1] = repulsive_contact(xi0, eps_pp[c], sigma, alpha_pp)[1]
+        _spring_start(start_pp, c, r0, radii[p] + radii[q], eps_pp[c], alpha_pp, kappa)
     start_pw = np.empty((pw.shape[0], 2))
     for c in range(pw.shape[0]):
         d_ = pw[c, 0]
-        rad = radii[d_]
         gap0 = disk_wall(x0, n_nodes + d_, x0, bonds, pw[c, 1], half_t)[6]
-        if gap0 >= rad:
-            start_pw[c, 0] = -1.0
-            start_pw[c, 1] = 0.0
-            continue
-        xi0 = 1.0 - gap0 / rad
-        start_pw[c, 0] = kappa * repulsive_stiffness(xi0, eps_pw[c], rad, alpha_pw)
-        start_pw[c, 1] = repulsive_contact(xi0, eps_pw[c], rad, alpha_pw)[1]
+        _spring_start(start_pw, c, gap0, radii[d_], eps_pw[c], alpha_pw, kappa)
     return start_pp, start_pw
 
 

@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from multiscale.errors import ConfigError
+from multiscale.errors import ConfigError, ConvergenceError, ParameterError, RingCollapseError
 from multiscale.io.json import read_json, write_json_atomic
 from multiscale.ring.checks import MAX_ESCAPES, unstable_mode
 from multiscale.ring.friction import FrictionState
@@ -317,6 +317,13 @@ def record_step(model: RingModel, index: int, equilibrium: Equilibrium,
 
 
 # -------------------------------------------------------------------- driver
+def _failure(exc: RingCollapseError | ConvergenceError) -> str:
+    """``Ramp.ended`` for a ramp that stops at a failed step: ``"collapse: ..."`` or
+    ``"not converged: ..."``."""
+    what = "collapse" if isinstance(exc, RingCollapseError) else "not converged"
+    return f"{what}: {exc}"
+
+
 def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearSetup | None = None,
                  kind: str = "bulk", force_tolerance_n: float = FORCE_TOLERANCE_N,
                  contact_threshold_n: float = CONTACT_THRESHOLD_N, progress: bool = False,
@@ -364,8 +371,6 @@ def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearS
     ConvergenceError, RingCollapseError
         naming the step and the load (unless ``stop_on_failure``).
     """
-    from multiscale.errors import ConvergenceError, RingCollapseError
-
     x = model.initial_state() if x0 is None else np.array(x0, dtype=float)
     iterator = loads
     if progress:
@@ -384,8 +389,7 @@ def quasi_static(model: RingModel, loads: Sequence[Load], x0=None, shear: ShearS
         except (RingCollapseError, ConvergenceError) as exc:
             if not stop_on_failure or not steps:
                 raise
-            what = "collapse" if isinstance(exc, RingCollapseError) else "not converged"
-            ended = f"{what}: {exc}"
+            ended = _failure(exc)
             log.warning("%s: the ramp stops at step %d (%s)", label or kind, i, exc)
             break
         previous = record_step(model, i, equilibrium, previous, shear, contact_threshold_n)
@@ -445,8 +449,6 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
     of the first step's (``Ramp.ended = "plateau"``; default: none; :data:`PLATEAU_FRACTION`
     with friction).
     """
-    from multiscale.errors import ConvergenceError, ParameterError, RingCollapseError
-
     if max_force_n <= 0 or steps < 1 or max_displacement_mm <= 0:
         raise ParameterError(f"shear needs max_force_n > 0, steps >= 1 and "
                              f"max_displacement_mm > 0, got {max_force_n!r}, {steps!r} and "
@@ -491,8 +493,7 @@ def shear_by_displacement(model: RingModel, x0, base: Load, max_force_n: float, 
             try:
                 step = advance(u + du)
             except (RingCollapseError, ConvergenceError) as exc:
-                what = "collapse" if isinstance(exc, RingCollapseError) else "not converged"
-                ended = f"{what}: {exc}"
+                ended = _failure(exc)
                 log.warning("%s: the loading stops at u = %.4g mm (%s)", label or "shear", u,
                             exc)
                 break
