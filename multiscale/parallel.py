@@ -5,6 +5,14 @@ An executor maps a function over an iterable of argument tuples and yields
 independent of the schedule order the results by index themselves. The tasks
 are drawn lazily, a bounded number in flight, so an iterable of 10^10 tasks
 costs no memory. Local worker processes die with the process that started them.
+
+Each local worker's BLAS (OpenBLAS, MKL: numpy's and scipy's linear algebra) runs on
+its share of the cores, ``cpu_count // workers`` threads (:func:`limit_blas_threads`),
+and so does each Dask task. Left alone, every worker starts as many BLAS threads as
+there are cores; on 2 cores two workers' four threads spin against each other and
+against the compiled kernels: the 7-particle ring's bulk ramp with its stability checks
+(one eigendecomposition a step) took 99 s in each of two processes at once, 17.7 s with
+one BLAS thread each.
 """
 
 from __future__ import annotations
@@ -23,7 +31,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from multiscale.errors import ParameterError
 
 __all__ = ["DaskExecutor", "ProcessExecutor", "SerialExecutor", "die_with_parent",
-           "make_executor"]
+           "limit_blas_threads", "make_executor"]
 
 log = logging.getLogger(__name__)
 
@@ -78,6 +86,40 @@ def die_with_parent(main_pid: int, poll_s: float = PARENT_POLL_S) -> None:
                      name="watch-parent").start()
 
 
+#: The variables that set the BLAS libraries' threads when they are loaded.
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "OMP_NUM_THREADS")
+
+
+def limit_blas_threads(threads: int) -> None:
+    """Let this process's BLAS libraries use at most ``threads`` threads.
+
+    Those already loaded are limited at once (:func:`threadpoolctl.threadpool_limits`,
+    the standard tool for it, which finds OpenBLAS, MKL and BLIS however they were
+    loaded); those loaded later read the environment variables set here.
+    """
+    from threadpoolctl import threadpool_limits
+
+    for name in BLAS_THREAD_VARIABLES:
+        os.environ[name] = str(threads)
+    import scipy.linalg  # noqa: F401  (loads scipy's own OpenBLAS, so that it is limited)
+
+    threadpool_limits(limits=threads, user_api="blas")
+
+
+def _start_worker(main_pid: int, blas_threads: int) -> None:
+    """Initializer of :class:`ProcessExecutor`'s workers."""
+    die_with_parent(main_pid)
+    limit_blas_threads(blas_threads)
+
+
+def _one_blas_thread(fn: Callable, *args):
+    """Run ``fn(*args)`` with one BLAS thread (a Dask task beside the worker's others)."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        return fn(*args)
+
+
 class SerialExecutor:
     """Runs everything in this process (one worker)."""
 
@@ -95,15 +137,17 @@ class SerialExecutor:
 class ProcessExecutor:
     """Local worker processes; at most ``2 * workers`` tasks in flight.
 
-    The workers die with this process (:func:`die_with_parent`).
+    The workers die with this process (:func:`die_with_parent`) and share the cores'
+    BLAS threads (:func:`limit_blas_threads`, ``cpu_count // workers`` each).
     """
 
     engine = "processes"
 
     def __init__(self, workers: int):
         self.workers = workers
-        self._pool = ProcessPoolExecutor(max_workers=workers, initializer=die_with_parent,
-                                         initargs=(os.getpid(),))
+        self.blas_threads = max(1, (os.cpu_count() or 1) // workers)
+        self._pool = ProcessPoolExecutor(max_workers=workers, initializer=_start_worker,
+                                         initargs=(os.getpid(), self.blas_threads))
 
     def map_unordered(self, fn: Callable, tasks: Iterable[tuple]) -> Iterator[tuple[int, object]]:
         pending = {}
@@ -126,7 +170,8 @@ class ProcessExecutor:
 
 
 class DaskExecutor:
-    """Tasks on a Dask distributed cluster (``pip install 'multiscale[dask]'``)."""
+    """Tasks on a Dask distributed cluster (``pip install 'multiscale[dask]'``), each with
+    one BLAS thread (a Dask worker runs one task per thread)."""
 
     engine = "dask"
 
@@ -149,7 +194,7 @@ class DaskExecutor:
         queue = iter(enumerate(tasks))
         index = {}
         for i, args in queue:
-            index[self._client.submit(fn, *args, pure=False)] = i
+            index[self._client.submit(_one_blas_thread, fn, *args, pure=False)] = i
             if len(index) >= 2 * self.workers:
                 break
         running = as_completed(list(index))
@@ -157,7 +202,7 @@ class DaskExecutor:
             yield index.pop(future), future.result()
             nxt = next(queue, None)
             if nxt is not None:
-                new = self._client.submit(fn, *nxt[1], pure=False)
+                new = self._client.submit(_one_blas_thread, fn, *nxt[1], pure=False)
                 index[new] = nxt[0]
                 running.add(new)
 
