@@ -13,4 +13,4 @@ says what it will run and roughly how long (:func:`._common.start_message`).
 """
 
 ORDER = ("run", "geometry", "enumerate", "fit_cell", "show", "bulk", "shear", "study", "contact",
-         "calibrate", "export")
+         "calibrate", "validate", "export")

@@ -1,0 +1,82 @@
+"""``multiscale validate``: one cell with its disks in the FEM and in the DEM, compared."""
+
+from __future__ import annotations
+
+__all__ = ["register"]
+
+
+def _disks(text: str):
+    """Centres and diameters of ``--fill``: a shipped packing (``N7``, ``N6``, with
+    ``:k`` its entry) or ``disk:D``, one disk of diameter D mm on the cell's axis."""
+    import numpy as np
+
+    from multiscale.dem.packing import read_packings, shipped_packings
+    from multiscale.errors import ParameterError
+    from multiscale.fem.cell import symmetric_disk
+
+    if text.startswith("disk:"):
+        try:
+            diameter = float(text[5:])
+        except ValueError:
+            raise ParameterError(f"--fill {text!r}: disk:D needs a diameter in mm, e.g. "
+                                 "disk:44") from None
+        centre, largest = symmetric_disk()
+        if not 0 < diameter <= largest:
+            raise ParameterError(f"--fill {text!r}: the disk must be > 0 and at most "
+                                 f"{largest:.3f} mm (the largest on the cell's axis)")
+        return np.array([centre]), np.array([diameter])
+    name, _, entry = text.partition(":")
+    shipped = shipped_packings()
+    if name not in shipped:
+        raise ParameterError(f"--fill {text!r}: give one of {', '.join(sorted(shipped))} "
+                             "(a shipped packing, ':k' its entry) or disk:D")
+    packings = read_packings(shipped[name])
+    try:
+        k = int(entry or 0)
+        packing = packings[k]
+    except (ValueError, IndexError):
+        raise ParameterError(f"--fill {text!r}: entry must be 0..{len(packings) - 1}") from None
+    return packing.positions_mm, 2.0 * packing.radii_mm
+
+
+def _run(args) -> int:
+    from multiscale.commands._common import start_message
+    from multiscale.errors import ParameterError
+    from multiscale.fem.validate import COARSE_MESH, summary_text, validate_cell
+    from multiscale.io.paths import check_output_dir
+
+    out = check_output_dir(args.out)
+    if not args.pressures or any(not p > 0 for p in args.pressures):
+        raise ParameterError(f"--pressures must be numbers > 0 MPa, got {args.pressures}")
+    centres, diameters = _disks(args.fill)
+    start_message(args, f"one cell with {len(diameters)} disks ({args.fill}) at "
+                        f"{len(args.pressures)} pressures, FEM ({'fine' if args.fine else 'coarse'}"
+                        f" mesh) and DEM, into {out}", 30.0 * len(args.pressures))
+    result = validate_cell(centres, diameters, args.pressures, out,
+                           mesh={} if args.fine else COARSE_MESH, progress=args.progress)
+    if not args.quiet:
+        print(summary_text(result), end="")
+    return 0
+
+
+def register(subparsers, common) -> None:
+    p = subparsers.add_parser(
+        "validate", parents=[common], help="one cell in the FEM and the DEM, compared",
+        description="Run one cell of the default ring with its disks under a pressure on its "
+                    "outer wall, its corner hubs held, in the FEM (deformable PLA walls with "
+                    "their necks and disks, penalty contact, plane stress) and in the ring "
+                    "DEM restricted to that cell (FEM-calibrated beams, hinges and contacts); "
+                    "write comparison.csv, curves.png, forces.png (DEM against FEM for every "
+                    "contact), fem.pvd (displacement, von Mises stress, contact pressure) and "
+                    "summary.md (the verdict against the targets: area change within 10 %, "
+                    "load-bearing contact forces within 20 %).")
+    p.add_argument("--fill", default="N7",
+                   help="N7 or N6 (the shipped packings; ':k' an entry) or disk:D (one disk "
+                        "of D mm on the cell's axis); default N7")
+    p.add_argument("--pressures", type=float, nargs="+", default=[0.01, 0.02],
+                   metavar="MPA", help="the pressures of the ramp (default 0.01 0.02)")
+    p.add_argument("--fine", action="store_true",
+                   help="the FEM's default mesh (41 thousand unknowns for N7; slow) instead "
+                        "of the coarse one (27 thousand)")
+    p.add_argument("--out", default="results/validate", help="output directory")
+    p.set_defaults(func=_run)

@@ -1,0 +1,203 @@
+"""The DEM held against the FEM: one cell with its disks under a pressure (issue 14).
+
+:func:`validate_cell` runs the same cell, disks and pressures in the cell FEM
+(:mod:`multiscale.fem.cell`: deformable PLA walls with their printed necks and deformable
+disks, penalty contact) and in the ring DEM restricted to that cell
+(:mod:`multiscale.ring.cell`: beams, hinges and FEM-calibrated contacts), and writes
+
+- ``comparison.csv``: per pressure, the outer wall's mean inward displacement and the
+  cell's area change in both, and every contact's force in both;
+- ``curves.png``: those against P; ``forces.png``: DEM against FEM for every contact
+  at every pressure (the parity plot);
+- ``fem.pvd`` (+ VTU frames): the FEM's displacement, von Mises stress and contact
+  pressure for ParaView; ``fem.csv``: its curve;
+- ``summary.md``: the table at the largest pressure and the verdict against the
+  targets: the area change within :data:`AREA_TOLERANCE` and every load-bearing
+  contact force (at least :data:`LOAD_BEARING` of the largest) within
+  :data:`FORCE_TOLERANCE`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from multiscale.errors import ParameterError
+
+__all__ = ["AREA_TOLERANCE", "FORCE_TOLERANCE", "LOAD_BEARING", "CellComparison",
+           "validate_cell"]
+
+#: The issue's targets: the cell's area change and each load-bearing contact's force.
+AREA_TOLERANCE, FORCE_TOLERANCE = 0.10, 0.20
+#: A contact bears load if its FEM force is at least this fraction of the largest.
+LOAD_BEARING = 0.05
+#: The FEM's coarse mesh (that of the tests): 27 thousand unknowns for 7 disks.
+COARSE_MESH = {"contact_size_mm": 0.1, "size_mm": 2.0, "wall_size_mm": 1.0,
+               "hinge_size_mm": 0.2}
+
+
+@dataclass(frozen=True, eq=False)
+class CellComparison:
+    """FEM and DEM of one cell along the same pressures (see :func:`validate_cell`)."""
+
+    pressure_mpa: np.ndarray
+    fem_inward_mm: np.ndarray
+    dem_inward_mm: np.ndarray
+    fem_area_change_mm2: np.ndarray
+    dem_area_change_mm2: np.ndarray
+    fem_forces_n: dict
+    dem_forces_n: dict
+    fem_seconds: float
+    dem_seconds: float
+    n_unknowns: int
+    factorisations: np.ndarray
+
+    @property
+    def contacts(self) -> list[str]:
+        return sorted(set(self.fem_forces_n) | set(self.dem_forces_n))
+
+    def force(self, which: str, key: str) -> np.ndarray:
+        forces = self.fem_forces_n if which == "fem" else self.dem_forces_n
+        return forces.get(key, np.zeros(len(self.pressure_mpa)))
+
+    def load_bearing(self, step: int = -1) -> list[str]:
+        """The contacts whose FEM force at ``step`` is at least :data:`LOAD_BEARING` of the
+        largest there."""
+        top = max((self.force("fem", k)[step] for k in self.contacts), default=0.0)
+        return [k for k in self.contacts if top > 0 and self.force("fem", k)[step]
+                >= LOAD_BEARING * top]
+
+    def verdict(self, step: int = -1) -> dict:
+        """The targets at ``step`` (default: the largest pressure): the area change's and
+        every load-bearing force's relative error, DEM against FEM, and whether each is
+        met."""
+        fem_a, dem_a = self.fem_area_change_mm2[step], self.dem_area_change_mm2[step]
+        area = abs(dem_a - fem_a) / abs(fem_a) if fem_a else math.inf
+        errors = {k: abs(self.force("dem", k)[step] - self.force("fem", k)[step])
+                  / self.force("fem", k)[step] for k in self.load_bearing(step)}
+        worst = max(errors.values(), default=0.0)
+        return {"pressure_mpa": float(self.pressure_mpa[step]), "area_error": float(area),
+                "area_met": bool(area <= AREA_TOLERANCE), "force_errors": errors,
+                "worst_force_error": float(worst),
+                "forces_met": bool(errors) and worst <= FORCE_TOLERANCE}
+
+    def rows(self) -> list[dict]:
+        out = []
+        for i, p in enumerate(self.pressure_mpa):
+            row = {"pressure_mpa": float(p),
+                   "fem_inward_displacement_mm": float(self.fem_inward_mm[i]),
+                   "dem_inward_displacement_mm": float(self.dem_inward_mm[i]),
+                   "fem_area_change_mm2": float(self.fem_area_change_mm2[i]),
+                   "dem_area_change_mm2": float(self.dem_area_change_mm2[i])}
+            for k in self.contacts:
+                row[f"fem {k} N"] = float(self.force("fem", k)[i])
+                row[f"dem {k} N"] = float(self.force("dem", k)[i])
+            out.append(row)
+        return out
+
+
+def validate_cell(centres_mm, diameters_mm, pressures_mpa, out_dir=None, mesh=None,
+                  progress: bool = False) -> CellComparison:
+    """The cell with disks at ``centres_mm`` (cell 0 of the default ring) under each of
+    ``pressures_mpa`` in the FEM and in the DEM; with ``out_dir``, write the files of the
+    module docstring there. ``mesh``: the FEM mesh's sizes (default
+    :data:`COARSE_MESH`; ``{}`` for :class:`multiscale.fem.cell.CellSetup`'s defaults)."""
+    import time
+
+    from multiscale.fem.cell import CellSetup, build_cell, pressure_ramp, write_cell
+    from multiscale.ring.cell import one_cell
+    from multiscale.ring.cell import pressure_ramp as dem_ramp
+
+    pressures = np.asarray(pressures_mpa, dtype=float).reshape(-1)
+    if not len(pressures) or not np.all(np.isfinite(pressures)) or np.any(pressures <= 0):
+        raise ParameterError(f"pressures must be finite numbers > 0 MPa, got "
+                             f"{pressures.tolist()}; e.g. 0.01 0.02")
+    mesh = COARSE_MESH if mesh is None else mesh
+    start = time.perf_counter()
+    cell = build_cell(CellSetup(centres_mm, diameters_mm, **mesh),
+                      mesh_dir=None if out_dir is None else Path(out_dir) / "mesh")
+    fem = pressure_ramp(cell, pressures, progress=progress, keep_fields=out_dir is not None)
+    fem_s = time.perf_counter() - start
+    start = time.perf_counter()
+    dem = dem_ramp(one_cell(centres_mm, diameters_mm), pressures)
+    dem_s = time.perf_counter() - start
+    result = CellComparison(pressures, fem.inward_displacement_mm, dem.inward_displacement_mm,
+                            fem.cavity_area_mm2 - fem.reference_area_mm2, dem.area_change_mm2,
+                            fem.contact_forces_n, dem.contact_forces_n, fem_s, dem_s,
+                            fem.n_unknowns, fem.newton_iterations)
+    if out_dir is not None:
+        _write(result, fem, Path(out_dir), write_cell)
+    return result
+
+
+def _write(result: CellComparison, fem, out: Path, write_cell) -> None:
+    from multiscale.fem._output import _figure
+    from multiscale.io._atomic import write_atomic
+    from multiscale.io.csv import write_csv_rows
+
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv_rows(out / "comparison.csv", result.rows())
+    write_cell(fem, out, stem="fem")
+    p = result.pressure_mpa
+    plt, fig, (left, right) = _figure()
+    left.plot(p, result.fem_inward_mm, "o-", label="FEM")
+    left.plot(p, result.dem_inward_mm, "s--", label="DEM")
+    left.set(xlabel="P (MPa)", ylabel="outer wall's mean inward displacement (mm)")
+    right.plot(p, result.fem_area_change_mm2, "o-", label="FEM")
+    right.plot(p, result.dem_area_change_mm2, "s--", label="DEM")
+    right.set(xlabel="P (MPa)", ylabel="cell's area change (mm²)")
+    left.legend()
+    fig.savefig(out / "curves.png", dpi=120)
+    plt.close(fig)
+    plt, fig, (ax,) = _figure(1)
+    top = 0.0
+    for i, pressure in enumerate(p):
+        fem_f = np.array([result.force("fem", k)[i] for k in result.contacts])
+        dem_f = np.array([result.force("dem", k)[i] for k in result.contacts])
+        ax.plot(fem_f, dem_f, "o", label=f"P = {pressure:g} MPa")
+        top = max(top, fem_f.max(initial=0.0), dem_f.max(initial=0.0))
+    line = np.array([0.0, top * 1.05])
+    ax.plot(line, line, "k-", lw=0.8, label="DEM = FEM")
+    ax.fill_between(line, (1 - FORCE_TOLERANCE) * line, (1 + FORCE_TOLERANCE) * line,
+                    color="0.9", label=f"± {FORCE_TOLERANCE:.0%}")
+    ax.set(xlabel="contact force, FEM (N)", ylabel="contact force, DEM (N)")
+    ax.legend()
+    fig.savefig(out / "forces.png", dpi=120)
+    plt.close(fig)
+    text = summary_text(result)
+    write_atomic(out / "summary.md", lambda fh: fh.write(text))
+
+
+def summary_text(result: CellComparison) -> str:
+    """``summary.md``: the run, the table at the largest pressure and the verdict."""
+    v = result.verdict()
+    lines = [
+        "# One cell: the DEM against the FEM", "",
+        f"FEM: {result.n_unknowns} unknowns, {result.fem_seconds:.1f} s, factorisations per "
+        f"step {result.factorisations.tolist()}; DEM: {result.dem_seconds:.2f} s.", "",
+        f"At P = {v['pressure_mpa']:g} MPa:", "",
+        "| quantity | FEM | DEM | DEM/FEM |", "|---|---|---|---|"]
+
+    def row(name, a, b):
+        ratio = f"{b / a:.3g}" if a else "-"
+        lines.append(f"| {name} | {a:.4g} | {b:.4g} | {ratio} |")
+
+    row("outer wall's mean inward displacement (mm)", result.fem_inward_mm[-1],
+        result.dem_inward_mm[-1])
+    row("area change (mm²)", result.fem_area_change_mm2[-1], result.dem_area_change_mm2[-1])
+    for k in result.contacts:
+        a, b = result.force("fem", k)[-1], result.force("dem", k)[-1]
+        if max(a, b) > 0.0:
+            row(f"{k} (N)", a, b)
+    met = {True: "met", False: "NOT met"}
+    lines += ["", "Verdict (targets: area change within "
+              f"{AREA_TOLERANCE:.0%}, every load-bearing contact force within "
+              f"{FORCE_TOLERANCE:.0%}; load-bearing: at least {LOAD_BEARING:.0%} of the "
+              "largest FEM force):", "",
+              f"- area change: {100 * v['area_error']:.0f} % off, {met[v['area_met']]};",
+              f"- contact forces: worst {100 * v['worst_force_error']:.0f} % off over "
+              f"{len(v['force_errors'])} load-bearing contacts, {met[v['forces_met']]}."]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,82 @@
+"""multiscale validate: one cell in the FEM and the DEM (reduced: coarse mesh, 2 steps)."""
+
+import numpy as np
+import pytest
+
+from multiscale.cli import main
+from multiscale.dem.packing import read_packings, shipped_packings
+from multiscale.fem.validate import (
+    AREA_TOLERANCE,
+    FORCE_TOLERANCE,
+    CellComparison,
+    summary_text,
+    validate_cell,
+)
+from multiscale.io.csv import read_csv
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    packing = read_packings(shipped_packings()["N7"])[0]
+    out = tmp_path_factory.mktemp("validate")
+    return validate_cell(packing.positions_mm, 2.0 * packing.radii_mm, [0.01, 0.02], out), out
+
+
+def test_the_comparison_writes_its_files_and_they_read_back(run):
+    result, out = run
+    for name in ("comparison.csv", "curves.png", "forces.png", "fem.pvd", "fem.csv",
+                 "summary.md"):
+        assert (out / name).stat().st_size > 0, name
+    table = read_csv(out / "comparison.csv")
+    np.testing.assert_allclose(table["pressure_mpa"], [0.01, 0.02])
+    np.testing.assert_allclose(table["dem_inward_displacement_mm"], result.dem_inward_mm)
+    np.testing.assert_allclose(table["fem disk 0-disk 1 N"], result.force("fem", "disk 0-disk 1"))
+    assert (out / "summary.md").read_text() == summary_text(result)
+
+
+def test_both_models_load_the_main_chain_and_bow_the_outer_wall_in(run):
+    """Physics both must share: the outer wall moves inward more at the larger pressure,
+    and the chain from the outer wall's middle (disk 0 on wall 2) through disks 1 and 6
+    carries more force at 0.02 MPa than at 0.01 MPa in both."""
+    result, _ = run
+    for inward in (result.fem_inward_mm, result.dem_inward_mm):
+        assert 0 < inward[0] < inward[1]
+    for which in ("fem", "dem"):
+        for key in ("disk 0-wall 2", "disk 0-disk 1", "disk 1-disk 6"):
+            f = result.force(which, key)
+            assert 0 < f[0] < f[1], (which, key, f)
+
+
+def _comparison(fem_area, dem_area, fem_forces, dem_forces):
+    p = np.array([0.01])
+    return CellComparison(p, np.ones(1), np.ones(1), np.array([fem_area]),
+                          np.array([dem_area]),
+                          {k: np.array([v]) for k, v in fem_forces.items()},
+                          {k: np.array([v]) for k, v in dem_forces.items()}, 1.0, 0.1, 10,
+                          np.array([3]))
+
+
+def test_the_verdict_reads_the_targets():
+    ok = _comparison(-2.0, -2.0 * (1 + 0.9 * AREA_TOLERANCE), {"a": 1.0, "b": 0.5, "c": 0.01},
+                     {"a": 1.0 * (1 + 0.9 * FORCE_TOLERANCE), "b": 0.5, "c": 1.0})
+    v = ok.verdict()
+    assert v["area_met"] and v["forces_met"]
+    assert set(v["force_errors"]) == {"a", "b"}  # c carries 1 % of the largest FEM force
+    bad = _comparison(-2.0, -2.0 * (1 + 1.1 * AREA_TOLERANCE), {"a": 1.0},
+                      {"a": 1.0 * (1 - 1.1 * FORCE_TOLERANCE)})
+    v = bad.verdict()
+    assert not v["area_met"] and not v["forces_met"]
+    assert v["worst_force_error"] == pytest.approx(1.1 * FORCE_TOLERANCE)
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--pressures", "-0.01"], "> 0"),
+    (["--fill", "N9"], "N7"),
+    (["--fill", "disk:50"], "largest"),
+    (["--fill", "disk:big"], "diameter"),
+    (["--fill", "N7:99"], "entry"),
+])
+def test_bad_input_is_one_line_and_status_2(tmp_path, capsys, argv, words):
+    assert main(["validate", *argv, "--out", str(tmp_path / "v")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and words in err, err
