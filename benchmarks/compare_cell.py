@@ -12,18 +12,12 @@ Prints a table (the one in docs/fem.md) and the FEM's time and factorisations.
 """
 
 import argparse
-import tempfile
-import time
 
 import numpy as np
 
 from multiscale.dem.packing import read_packings, shipped_packings
-from multiscale.fem.cell import CellSetup, build_cell
-from multiscale.fem.cell import pressure_ramp as fem_ramp
-from multiscale.ring.cell import one_cell
-from multiscale.ring.cell import pressure_ramp as dem_ramp
-
-COARSE = {"size_mm": 2.0, "wall_size_mm": 1.0, "hinge_size_mm": 0.2}
+from multiscale.fem.validate import COARSE_MESH, validate_cell
+from multiscale.ring.cell import one_cell, pressure_ramp
 
 
 def main():
@@ -32,36 +26,27 @@ def main():
     parser.add_argument("--contact-size", type=float, default=0.1)
     args = parser.parse_args()
     packing = read_packings(shipped_packings()["N7"])[0]
-    centres, diameters = packing.positions_mm, 2.0 * packing.radii_mm
-    start = time.perf_counter()
-    cell = build_cell(CellSetup(centres, diameters, contact_size_mm=args.contact_size,
-                                **COARSE), mesh_dir=tempfile.mkdtemp())
-    fem = fem_ramp(cell, args.pressures, keep_fields=False)
-    fem_s = time.perf_counter() - start
-    start = time.perf_counter()
-    dem = dem_ramp(one_cell(centres, diameters), args.pressures)
-    dem_s = time.perf_counter() - start
-    print(f"FEM: {fem.n_unknowns} unknowns, {fem_s:.1f} s, factorisations per step "
-          f"{fem.newton_iterations.tolist()}; DEM: {dem_s:.2f} s, FIRE steps "
-          f"{dem.fire_steps.tolist()}")
-    header = " | ".join(f"P = {p:g} MPa FEM / DEM" for p in args.pressures)
+    result = validate_cell(packing.positions_mm, 2.0 * packing.radii_mm, args.pressures,
+                           mesh={**COARSE_MESH, "contact_size_mm": args.contact_size})
+    print(f"FEM: {result.n_unknowns} unknowns, {result.fem_seconds:.1f} s, factorisations per "
+          f"step {result.factorisations.tolist()}; DEM: {result.dem_seconds:.2f} s")
+    header = " | ".join(f"P = {p:g} MPa FEM / DEM" for p in result.pressure_mpa)
     print(f"| | {header} |")
-    print("|---|" + "---|" * len(args.pressures))
+    print("|---|" + "---|" * len(result.pressure_mpa))
 
     def row(name, a, b, fmt):
         cells = " | ".join(f"{x:{fmt}} / {y:{fmt}}" for x, y in zip(a, b, strict=True))
         print(f"| {name} | {cells} |")
 
-    row("outer wall's mean inward displacement, mm", fem.inward_displacement_mm,
-        dem.inward_displacement_mm, ".4f")
+    row("outer wall's mean inward displacement, mm", result.fem_inward_mm,
+        result.dem_inward_mm, ".4f")
     row("area change, mm^2 (FEM: inner faces; DEM: centre lines)",
-        fem.cavity_area_mm2 - fem.reference_area_mm2, dem.area_change_mm2, ".3f")
-    zero = np.zeros(len(args.pressures))
-    for key in sorted(set(fem.contact_forces_n) | set(dem.contact_forces_n)):
-        a, b = fem.contact_forces_n.get(key, zero), dem.contact_forces_n.get(key, zero)
+        result.fem_area_change_mm2, result.dem_area_change_mm2, ".3f")
+    for key in result.contacts:
+        a, b = result.force("fem", key), result.force("dem", key)
         if max(np.abs(a).max(), np.abs(b).max()) > 1e-3:
             row(f"{key}, N", a, b, ".3f")
-    empty = dem_ramp(one_cell(np.zeros((0, 2)), np.zeros(0)), [0.0035])
+    empty = pressure_ramp(one_cell(np.zeros((0, 2)), np.zeros(0)), [0.0035])
     print(f"empty cell, DEM, 0.0035 MPa: outer wall's mean inward displacement "
           f"{empty.inward_displacement_mm[0]:.4f} mm (FEM, disks held: 0.0189 mm)")
 

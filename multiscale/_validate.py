@@ -5,9 +5,12 @@ from __future__ import annotations
 import math
 import numbers
 
+import numpy as np
+
 from multiscale.errors import ParameterError
 
 __all__ = [
+    "disk_arrays",
     "finite_number",
     "integer_at_least",
     "nonnegative_length",
@@ -101,3 +104,21 @@ def dataclass_from_mapping(cls, data, source: str, error: type[Exception] | None
         if isinstance(exc, error):
             raise
         raise error(f"{source}: {exc}") from None
+
+
+def disk_arrays(centres_mm, diameters_mm,
+                error: type[ParameterError] = ParameterError) -> tuple[np.ndarray, np.ndarray]:
+    """Disks given by their centres and diameters: ``(centres (n, 2), diameters (n,))`` as
+    float arrays, or raise unless there is one diameter per centre, all finite, the
+    diameters > 0 mm."""
+    centres = np.asarray(centres_mm, dtype=float).reshape(-1, 2)
+    diameters = np.asarray(diameters_mm, dtype=float).reshape(-1)
+    if len(centres) != len(diameters):
+        raise error(f"need one diameter per centre, got {len(diameters)} diameters for "
+                    f"{len(centres)} centres")
+    if not (np.all(np.isfinite(centres)) and np.all(np.isfinite(diameters))):
+        raise error(f"disk centres and diameters must be finite numbers, got centres "
+                    f"{centres.tolist()} and diameters {diameters.tolist()}")
+    if np.any(diameters <= 0.0):
+        raise error(f"disk diameters must be > 0 mm, got {diameters.tolist()}")
+    return centres, diameters

@@ -41,18 +41,16 @@ def _disks(text: str):
 
 def _run(args) -> int:
     from multiscale.commands._common import start_message
-    from multiscale.errors import ParameterError
-    from multiscale.fem.validate import COARSE_MESH, summary_text, validate_cell
+    from multiscale.fem.validate import COARSE_MESH, check_pressures, summary_text, validate_cell
     from multiscale.io.paths import check_output_dir
 
     out = check_output_dir(args.out)
-    if not args.pressures or any(not p > 0 for p in args.pressures):
-        raise ParameterError(f"--pressures must be numbers > 0 MPa, got {args.pressures}")
+    pressures = check_pressures(args.pressures)  # before the start line: one line of error
     centres, diameters = _disks(args.fill)
     start_message(args, f"one cell with {len(diameters)} disks ({args.fill}) at "
-                        f"{len(args.pressures)} pressures, FEM ({'fine' if args.fine else 'coarse'}"
-                        f" mesh) and DEM, into {out}", 30.0 * len(args.pressures))
-    result = validate_cell(centres, diameters, args.pressures, out,
+                        f"{len(pressures)} pressures, FEM ({'fine' if args.fine else 'coarse'}"
+                        f" mesh) and DEM, into {out}", 30.0 * len(pressures))
+    result = validate_cell(centres, diameters, pressures, out,
                            mesh={} if args.fine else COARSE_MESH, progress=args.progress)
     if not args.quiet:
         print(summary_text(result), end="")

@@ -58,7 +58,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from multiscale._validate import finite_number, nonnegative_length, positive, positive_length
+from multiscale._validate import (
+    disk_arrays,
+    finite_number,
+    nonnegative_length,
+    positive,
+    positive_length,
+)
 from multiscale.errors import GeometryError, ParameterError
 from multiscale.fem import meshing
 from multiscale.fem.contact import DEFAULT_PENALTY, NodeToSegment
@@ -146,15 +152,7 @@ class CellSetup:
             raise ParameterError("a cell FEM needs at least one disk, got none; give "
                                  "centres_mm (n, 2) and diameters_mm (n,), e.g. a DEM packing's "
                                  "positions_mm and 2 radii_mm")
-        centres = centres.reshape(-1, 2)
-        if len(centres) != len(diameters):
-            raise ParameterError(f"need one diameter per centre, got {len(diameters)} "
-                                 f"diameters for {len(centres)} centres")
-        if not (np.all(np.isfinite(centres)) and np.all(np.isfinite(diameters))):
-            raise ParameterError(f"disk centres and diameters must be finite numbers, got "
-                                 f"centres {centres.tolist()} and diameters {diameters.tolist()}")
-        if np.any(diameters <= 0.0):
-            raise ParameterError(f"disk diameters must be > 0 mm, got {diameters.tolist()}")
+        centres, diameters = disk_arrays(centres, diameters)
         object.__setattr__(self, "centres_mm", centres)
         object.__setattr__(self, "diameters_mm", diameters)
         for name in ("contact_size_mm", "size_mm", "wall_size_mm", "hinge_size_mm",

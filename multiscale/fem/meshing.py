@@ -215,26 +215,38 @@ def _build(recipe: str, parameters: dict, draw, mesh_dir) -> FemMesh:
 
 
 # ----------------------------------------------------------------- helpers
+def _point_distance(gmsh, points_xy) -> int:
+    """A MathEval field: the distance to the nearest of the points, as a formula (the
+    points need not be entities of the geometry)."""
+    f = gmsh.model.mesh.field
+    terms = [f"Sqrt((x-({float(x)!r}))^2+(y-({float(y)!r}))^2)" for x, y in points_xy]
+    formula = terms[0]
+    for term in terms[1:]:
+        formula = f"Min({formula},{term})"
+    distance = f.add("MathEval")
+    f.setString(distance, "F", formula)
+    return distance
+
+
+def _threshold(gmsh, distance, size_min, size_max, dist_min, dist_max) -> int:
+    """A Threshold field on ``distance``: ``size_min`` within ``dist_min``, ``size_max``
+    beyond ``dist_max``, linear between."""
+    f = gmsh.model.mesh.field
+    threshold = f.add("Threshold")
+    f.setNumber(threshold, "InField", distance)
+    f.setNumber(threshold, "SizeMin", size_min)
+    f.setNumber(threshold, "SizeMax", size_max)
+    f.setNumber(threshold, "DistMin", dist_min)
+    f.setNumber(threshold, "DistMax", dist_max)
+    return threshold
+
+
 def _refine(gmsh, points_xy, contact_size, grading, size):
     """Distance + Threshold fields: ``contact_size`` near the points, ``d / grading`` at a
     distance d, ``size`` far away."""
-    f = gmsh.model.mesh.field
     if points_xy:
-        # distance to the nearest contact point, as a formula (the points need not be
-        # entities of the geometry)
-        distance = f.add("MathEval")
-        terms = [f"Sqrt((x-({x!r}))^2+(y-({y!r}))^2)" for x, y in points_xy]
-        formula = terms[0]
-        for term in terms[1:]:
-            formula = f"Min({formula},{term})"
-        f.setString(distance, "F", formula)
-        threshold = f.add("Threshold")
-        f.setNumber(threshold, "InField", distance)
-        f.setNumber(threshold, "SizeMin", contact_size)
-        f.setNumber(threshold, "SizeMax", size)
-        f.setNumber(threshold, "DistMin", grading * contact_size)
-        f.setNumber(threshold, "DistMax", grading * size)
-        f.setAsBackgroundMesh(threshold)
+        gmsh.model.mesh.field.setAsBackgroundMesh(
+            _contact_field(gmsh, points_xy, contact_size, grading, size)[0])
     else:
         gmsh.option.setNumber("Mesh.MeshSizeMax", size)
         gmsh.option.setNumber("Mesh.MeshSizeMin", size)
@@ -516,13 +528,7 @@ def _cell_sizes(gmsh, frame_curves, vertices, wall_thickness, hinge, wall_size, 
         distance = f.add("Distance")
         f.setNumbers(distance, "CurvesList", frame_curves)
         f.setNumber(distance, "Sampling", 400)
-        threshold = f.add("Threshold")
-        f.setNumber(threshold, "InField", distance)
-        f.setNumber(threshold, "SizeMin", wall_size)
-        f.setNumber(threshold, "SizeMax", size)
-        f.setNumber(threshold, "DistMin", t)
-        f.setNumber(threshold, "DistMax", t + grading * size)
-        fields.append(threshold)
+        fields.append(_threshold(gmsh, distance, wall_size, size, t, t + grading * size))
     if hinge_size is not None:
         necks = []
         for i in range(len(vertices)):
@@ -530,19 +536,9 @@ def _cell_sizes(gmsh, frame_curves, vertices, wall_thickness, hinge, wall_size, 
             d = (b - a) / np.linalg.norm(b - a)
             x = hinge.neck_centre(t)
             necks += [a + x * d, b - x * d]
-        terms = [f"Sqrt((x-({float(x)!r}))^2+(y-({float(y)!r}))^2)" for x, y in necks]
-        formula = terms[0]
-        for term in terms[1:]:
-            formula = f"Min({formula},{term})"
-        distance = f.add("MathEval")
-        f.setString(distance, "F", formula)
-        threshold = f.add("Threshold")
-        f.setNumber(threshold, "InField", distance)
-        f.setNumber(threshold, "SizeMin", hinge_size)
-        f.setNumber(threshold, "SizeMax", size)
-        f.setNumber(threshold, "DistMin", hinge.notch_length(t) / 2.0 + t)
-        f.setNumber(threshold, "DistMax", hinge.notch_length(t) / 2.0 + t + grading * size)
-        fields.append(threshold)
+        reach = hinge.notch_length(t) / 2.0 + t
+        fields.append(_threshold(gmsh, _point_distance(gmsh, necks), hinge_size, size, reach,
+                                 reach + grading * size))
     if not fields:
         gmsh.option.setNumber("Mesh.MeshSizeMax", size)
         return
@@ -555,20 +551,8 @@ def _contact_field(gmsh, points_xy, contact_size, grading, size):
     """The Threshold field of :func:`_refine` (none without points)."""
     if not points_xy:
         return []
-    f = gmsh.model.mesh.field
-    terms = [f"Sqrt((x-({float(x)!r}))^2+(y-({float(y)!r}))^2)" for x, y in points_xy]
-    formula = terms[0]
-    for term in terms[1:]:
-        formula = f"Min({formula},{term})"
-    distance = f.add("MathEval")
-    f.setString(distance, "F", formula)
-    threshold = f.add("Threshold")
-    f.setNumber(threshold, "InField", distance)
-    f.setNumber(threshold, "SizeMin", contact_size)
-    f.setNumber(threshold, "SizeMax", size)
-    f.setNumber(threshold, "DistMin", grading * contact_size)
-    f.setNumber(threshold, "DistMax", grading * size)
-    return [threshold]
+    return [_threshold(gmsh, _point_distance(gmsh, points_xy), contact_size, size,
+                       grading * contact_size, grading * size)]
 
 
 def _half_plane(gmsh, point, direction, reach):

@@ -296,6 +296,20 @@ def _pairing_key(states) -> bytes:
     return b"|".join(b"" if s.pairing is None else s.pairing.tobytes() for s in states)
 
 
+def _factorise(matrix, options):
+    """The sparse LU of a (symmetric) tangent with ``options.linear_solver``'s ordering;
+    RuntimeError if it is singular."""
+    return spla.splu(matrix.tocsc(), permc_spec=LINEAR_SOLVERS[options.linear_solver],
+                     diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+
+
+def _residual_norms(residual, external, fixed, free) -> tuple[float, float]:
+    """``(scale, norm)`` of the convergence test ``norm <= rtol * scale``: the residual on
+    the free dofs against the larger of the applied forces and the reactions."""
+    scale = max(np.linalg.norm(external), np.linalg.norm(residual[fixed]), 1e-12)
+    return scale, float(np.linalg.norm(residual[free]))
+
+
 def _newton(model, u, fixed, free, values, external, options, timings):
     """Newton iterations at one load; returns (u, reactions, iterations, residual, states)."""
     u = u.copy()
@@ -303,12 +317,8 @@ def _newton(model, u, fixed, free, values, external, options, timings):
     residual_norm = np.inf
     held, seen, previous = None, {}, None  # the held pairing; visits of each pairing
     for iteration in range(1, options.max_iterations + 1):
+        force, stiffness, states = _evaluate(model, u, timings, held)
         start = time.perf_counter()
-        with np.errstate(invalid="ignore", divide="ignore"):  # inverted elements: NaN, a failure
-            force, stiffness = model.internal(u)
-        search = time.perf_counter()
-        states = model.contact_states(u, held)
-        timings.contact_search += time.perf_counter() - search
         if held is None:
             key = _pairing_key(states)
             if key != previous:
@@ -322,8 +332,7 @@ def _newton(model, u, fixed, free, values, external, options, timings):
             force = force + state.residual()
             stiffness = stiffness + state.tangent()
         residual = force - external
-        scale = max(np.linalg.norm(external), np.linalg.norm(residual[fixed]), 1e-12)
-        residual_norm = float(np.linalg.norm(residual[free]))
+        scale, residual_norm = _residual_norms(residual, external, fixed, free)
         timings.assembly += time.perf_counter() - start
         if not np.isfinite(residual_norm):
             return None, None, iteration, residual_norm, None
@@ -333,10 +342,8 @@ def _newton(model, u, fixed, free, values, external, options, timings):
             log.debug("iteration %d: the held pairing no longer holds; released", iteration)
             held, seen, previous = None, {}, None
         start = time.perf_counter()
-        matrix = stiffness[free][:, free].tocsc()
         try:
-            lu = spla.splu(matrix, permc_spec=LINEAR_SOLVERS[options.linear_solver],
-                           diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+            lu = _factorise(stiffness[free][:, free], options)
         except RuntimeError:  # singular: a body without support
             return None, None, iteration, residual_norm, None
         u[free] -= lu.solve(residual[free])
@@ -362,7 +369,7 @@ def _evaluate(model, u, timings, held=None):
     """Internal forces and tangent (contacts apart) and the contact states at ``u``
     (each node on its nearest edge, or on the ``held`` pairings)."""
     start = time.perf_counter()
-    with np.errstate(invalid="ignore", divide="ignore"):
+    with np.errstate(invalid="ignore", divide="ignore"):  # inverted elements: NaN, a failure
         force, stiffness = model.internal(u)
     search = time.perf_counter()
     states = model.contact_states(u, held)
@@ -402,10 +409,7 @@ def _update(stiffness, states, elastic_residual, free, lam, options, timings):
         diagonal = np.where(diagonal > 0.0, diagonal, diagonal.max())
         start = time.perf_counter()
         try:
-            lu = spla.splu((matrix + sp.diags(lam * diagonal)).tocsc(),
-                           permc_spec=LINEAR_SOLVERS[options.linear_solver],
-                           diag_pivot_thresh=0.0, options={"SymmetricMode": True})
-            du = -lu.solve(rhs[free])
+            du = -_factorise(matrix + sp.diags(lam * diagonal), options).solve(rhs[free])
         except RuntimeError:  # singular: a body without support
             du = None
         timings.factorisation += time.perf_counter() - start
@@ -443,8 +447,7 @@ def _levenberg_marquardt(model, u, fixed, free, values, external, options, timin
     solves, rejected = 0, 0
     while True:
         residual = force + _contact_forces(states) - external
-        scale = max(np.linalg.norm(external), np.linalg.norm(residual[fixed]), 1e-12)
-        residual_norm = float(np.linalg.norm(residual[free]))
+        scale, residual_norm = _residual_norms(residual, external, fixed, free)
         if not np.isfinite(residual_norm):
             return None, None, solves, residual_norm, None
         if residual_norm <= options.rtol * scale:

@@ -28,7 +28,7 @@ import numpy as np
 from multiscale.errors import ParameterError
 
 __all__ = ["AREA_TOLERANCE", "FORCE_TOLERANCE", "LOAD_BEARING", "CellComparison",
-           "validate_cell"]
+           "check_pressures", "validate_cell"]
 
 #: The issue's targets: the cell's area change and each load-bearing contact's force.
 AREA_TOLERANCE, FORCE_TOLERANCE = 0.10, 0.20
@@ -37,6 +37,16 @@ LOAD_BEARING = 0.05
 #: The FEM's coarse mesh (that of the tests): 27 thousand unknowns for 7 disks.
 COARSE_MESH = {"contact_size_mm": 0.1, "size_mm": 2.0, "wall_size_mm": 1.0,
                "hinge_size_mm": 0.2}
+
+
+def check_pressures(pressures_mpa) -> np.ndarray:
+    """The ramp's pressures as an array, or raise unless there are some, all finite and
+    > 0 MPa."""
+    pressures = np.asarray(pressures_mpa, dtype=float).reshape(-1)
+    if not len(pressures) or not np.all(np.isfinite(pressures)) or np.any(pressures <= 0):
+        raise ParameterError(f"pressures must be finite numbers > 0 MPa, got "
+                             f"{pressures.tolist()}; e.g. 0.01 0.02")
+    return pressures
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,14 +117,11 @@ def validate_cell(centres_mm, diameters_mm, pressures_mpa, out_dir=None, mesh=No
     :data:`COARSE_MESH`; ``{}`` for :class:`multiscale.fem.cell.CellSetup`'s defaults)."""
     import time
 
-    from multiscale.fem.cell import CellSetup, build_cell, pressure_ramp, write_cell
+    from multiscale.fem.cell import CellSetup, build_cell, pressure_ramp
     from multiscale.ring.cell import one_cell
     from multiscale.ring.cell import pressure_ramp as dem_ramp
 
-    pressures = np.asarray(pressures_mpa, dtype=float).reshape(-1)
-    if not len(pressures) or not np.all(np.isfinite(pressures)) or np.any(pressures <= 0):
-        raise ParameterError(f"pressures must be finite numbers > 0 MPa, got "
-                             f"{pressures.tolist()}; e.g. 0.01 0.02")
+    pressures = check_pressures(pressures_mpa)
     mesh = COARSE_MESH if mesh is None else mesh
     start = time.perf_counter()
     cell = build_cell(CellSetup(centres_mm, diameters_mm, **mesh),
@@ -129,12 +136,13 @@ def validate_cell(centres_mm, diameters_mm, pressures_mpa, out_dir=None, mesh=No
                             fem.contact_forces_n, dem.contact_forces_n, fem_s, dem_s,
                             fem.n_unknowns, fem.newton_iterations)
     if out_dir is not None:
-        _write(result, fem, Path(out_dir), write_cell)
+        _write(result, fem, Path(out_dir))
     return result
 
 
-def _write(result: CellComparison, fem, out: Path, write_cell) -> None:
+def _write(result: CellComparison, fem, out: Path) -> None:
     from multiscale.fem._output import _figure
+    from multiscale.fem.cell import write_cell
     from multiscale.io._atomic import write_atomic
     from multiscale.io.csv import write_csv_rows
 

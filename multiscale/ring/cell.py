@@ -32,6 +32,7 @@ from functools import cached_property
 
 import numpy as np
 
+from multiscale._validate import disk_arrays
 from multiscale.errors import ParameterError
 from multiscale.geometry import Ring
 from multiscale.geometry.polygon import polygon_area
@@ -144,15 +145,7 @@ def one_cell(centres_mm, diameters_mm, ring: Ring | None = None, stiffness=None,
     from multiscale.ring.calibrated import StiffnessChoice
 
     ring = Ring() if ring is None else ring
-    centres = np.asarray(centres_mm, dtype=float).reshape(-1, 2)
-    diameters = np.asarray(diameters_mm, dtype=float).reshape(-1)
-    if len(centres) != len(diameters):
-        raise ParameterError(f"need one diameter per centre, got {len(diameters)} "
-                             f"diameters for {len(centres)} centres")
-    if not (np.all(np.isfinite(centres)) and np.all(np.isfinite(diameters))
-            and np.all(diameters > 0)):
-        raise ParameterError(f"disk centres must be finite and diameters > 0 mm, got "
-                             f"{centres.tolist()} and {diameters.tolist()}")
+    centres, diameters = disk_arrays(centres_mm, diameters_mm)
     stiffness = StiffnessChoice() if stiffness is None else stiffness
     if not isinstance(stiffness, Stiffness):
         stiffness = stiffness.resolve(ring, diameters)
