@@ -39,6 +39,9 @@ def add_model_options(p) -> None:
     p.add_argument("--corner-hinges", action="store_true",
                    help="one spring of one neck's k_theta per cell corner (the hinged-bar "
                         "model) instead of the printed necks on free hubs")
+    p.add_argument("--hinge-at-neck", action="store_true",
+                   help="the necks turn at their printed place, 4.3 mm along each wall on "
+                        "a rigid hub, instead of at the ring's nodes (the hub a point)")
     p.add_argument("--calibration", metavar="fem|default|FILE.json", default="fem",
                    help="the stiffnesses: 'fem' the FEM of the ring's own parts for the fill's "
                         "disks (computed once, about 10 s, then cached under "
@@ -122,7 +125,8 @@ def as_built_from_args(args):
 
     segment = None if args.segment_length == 0 else args.segment_length
     return AsBuilt(segment, args.imperfection, args.seed, args.clearance,
-                   not args.no_wall_contact, not args.corner_hinges)
+                   not args.no_wall_contact, not args.corner_hinges,
+                   getattr(args, "hinge_at_neck", False))
 
 
 def stiffness_from_args(args):

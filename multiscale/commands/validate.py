@@ -51,7 +51,8 @@ def _run(args) -> int:
                         f"{len(pressures)} pressures, FEM ({'fine' if args.fine else 'coarse'}"
                         f" mesh) and DEM, into {out}", 30.0 * len(pressures))
     result = validate_cell(centres, diameters, pressures, out,
-                           mesh={} if args.fine else COARSE_MESH, progress=args.progress)
+                           mesh={} if args.fine else COARSE_MESH, progress=args.progress,
+                           hinge_at_neck=args.hinge_at_neck)
     if not args.quiet:
         print(summary_text(result), end="")
     return 0
@@ -76,5 +77,8 @@ def register(subparsers, common) -> None:
     p.add_argument("--fine", action="store_true",
                    help="the FEM's default mesh (41 thousand unknowns for N7; slow) instead "
                         "of the coarse one (27 thousand)")
+    p.add_argument("--hinge-at-neck", action="store_true",
+                   help="the DEM's necks at their printed place, 4.3 mm along each wall on "
+                        "a rigid hub, instead of at the nodes (the ring's model)")
     p.add_argument("--out", default="results/validate", help="output directory")
     p.set_defaults(func=_run)

@@ -64,6 +64,7 @@ class CellComparison:
     dem_seconds: float
     n_unknowns: int
     factorisations: np.ndarray
+    hinge_at_neck: bool = False
 
     @property
     def contacts(self) -> list[str]:
@@ -110,11 +111,13 @@ class CellComparison:
 
 
 def validate_cell(centres_mm, diameters_mm, pressures_mpa, out_dir=None, mesh=None,
-                  progress: bool = False) -> CellComparison:
+                  progress: bool = False, hinge_at_neck: bool = False) -> CellComparison:
     """The cell with disks at ``centres_mm`` (cell 0 of the default ring) under each of
     ``pressures_mpa`` in the FEM and in the DEM; with ``out_dir``, write the files of the
     module docstring there. ``mesh``: the FEM mesh's sizes (default
-    :data:`COARSE_MESH`; ``{}`` for :class:`multiscale.fem.cell.CellSetup`'s defaults)."""
+    :data:`COARSE_MESH`; ``{}`` for :class:`multiscale.fem.cell.CellSetup`'s defaults).
+    ``hinge_at_neck``: the DEM's necks at their printed place
+    (:func:`multiscale.ring.cell.one_cell`); default at the nodes, as in the ring."""
     import time
 
     from multiscale.fem.cell import CellSetup, build_cell, pressure_ramp
@@ -129,12 +132,12 @@ def validate_cell(centres_mm, diameters_mm, pressures_mpa, out_dir=None, mesh=No
     fem = pressure_ramp(cell, pressures, progress=progress, keep_fields=out_dir is not None)
     fem_s = time.perf_counter() - start
     start = time.perf_counter()
-    dem = dem_ramp(one_cell(centres_mm, diameters_mm), pressures)
+    dem = dem_ramp(one_cell(centres_mm, diameters_mm, hinge_at_neck=hinge_at_neck), pressures)
     dem_s = time.perf_counter() - start
     result = CellComparison(pressures, fem.inward_displacement_mm, dem.inward_displacement_mm,
                             fem.cavity_area_mm2 - fem.reference_area_mm2, dem.area_change_mm2,
                             fem.contact_forces_n, dem.contact_forces_n, fem_s, dem_s,
-                            fem.n_unknowns, fem.newton_iterations)
+                            fem.n_unknowns, fem.newton_iterations, hinge_at_neck)
     if out_dir is not None:
         _write(result, fem, Path(out_dir))
     return result
@@ -185,7 +188,8 @@ def summary_text(result: CellComparison) -> str:
     lines = [
         "# One cell: the DEM against the FEM", "",
         f"FEM: {result.n_unknowns} unknowns, {result.fem_seconds:.1f} s, factorisations per "
-        f"step {result.factorisations.tolist()}; DEM: {result.dem_seconds:.2f} s.", "",
+        f"step {result.factorisations.tolist()}; DEM: {result.dem_seconds:.2f} s, hinges "
+        f"{'at their printed necks' if result.hinge_at_neck else 'at the nodes'}.", "",
         f"At P = {v['pressure_mpa']:g} MPa:", "",
         "| quantity | FEM | DEM | DEM/FEM |", "|---|---|---|---|"]
 

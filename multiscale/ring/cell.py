@@ -134,9 +134,15 @@ class OneCell:
 
 
 def one_cell(centres_mm, diameters_mm, ring: Ring | None = None, stiffness=None,
-             segment_length_mm: float = DEFAULT_SEGMENT_MM) -> OneCell:
+             segment_length_mm: float = DEFAULT_SEGMENT_MM,
+             hinge_at_neck: bool = False) -> OneCell:
     """Cell 0 of the designed ring with disks at ``centres_mm`` (the ring's frame), in
     the DEM, held as in the cell FEM (module docstring).
+
+    ``hinge_at_neck``: the necks at their printed place on rigid hubs
+    (:attr:`multiscale.ring.structure.AsBuilt.hinge_at_neck`); a clamped corner hub is
+    then its node held with its neighbours' stubs, which hold cell 0's stubs through the
+    rigid hub, and each of cell 0's walls turns at its own neck.
 
     ``stiffness``: a :class:`multiscale.ring.stiffness.Stiffness` or a choice resolved
     for these disks (default: the FEM calibration, as the ring's). The ring is the
@@ -150,7 +156,7 @@ def one_cell(centres_mm, diameters_mm, ring: Ring | None = None, stiffness=None,
     if not isinstance(stiffness, Stiffness):
         stiffness = stiffness.resolve(ring, diameters)
     as_built = AsBuilt(segment_length_mm=segment_length_mm, imperfection_mm=0.0,
-                       disk_clearance_mm=0.0)
+                       disk_clearance_mm=0.0, hinge_at_neck=hinge_at_neck)
     base = RingModel.build(ring, "empty", stiffness, as_built=as_built)
     walls = base.structure
     cell_bonds = set(ring.cell_bonds[CELL])

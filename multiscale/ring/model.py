@@ -146,7 +146,7 @@ class RingModel:
         check_applies(stiffness.calibration, ring, 2.0 * radii,  # the disks as printed
                       allow_mismatch=stiffness.allow_mismatch)
         structure = WallStructure.build(ring, as_built.segment_length_mm, as_built.imperfection,
-                                        hubs=as_built.hinge_hubs)
+                                        hubs=as_built.hinge_hubs, necks=as_built.printed_necks)
         friction = Friction.none() if friction is None else friction
         return cls(ring, stiffness, radii, disks.cells, disks.positions_mm, fill,
                    disks.cell_seeds, as_built, structure, friction)

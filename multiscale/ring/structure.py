@@ -77,6 +77,9 @@ class Imperfection:
 #: Default segment length of the beams, mm: halving it changes the 7-particle ring's B
 #: under the cord by 0.5 % (0.07 MPa; tests/ring/test_beams.py).
 DEFAULT_SEGMENT_MM = 10.0
+#: A hub's stiffness against turning one stub relative to another, in units of
+#: :math:`E A d` (:func:`_neck_hinges`): 1, a hub as stiff across as its stubs are along.
+HUB_RIGIDITY = 1.0
 #: Default RMS imperfection of the as-built ring, mm: of the order of a printing and
 #: assembly tolerance (FDM with a 0.4 mm nozzle prints to about +-0.2-0.3 mm).
 DEFAULT_IMPERFECTION_MM = 0.3
@@ -103,6 +106,13 @@ class AsBuilt:
         The hinges as printed: a neck at every wall end on a freely turning hub
         (:func:`_hub_hinges`; a corner of two walls is two necks in series); else one
         spring of one neck's stiffness per cell corner (the hinged-bar model).
+    hinge_at_neck : bool
+        With ``hinge_hubs``: each neck turns where it is printed, at the neck's centre
+        (:meth:`multiscale.geometry.Hinge.neck_centre`, 4.28 mm from the node on the
+        default ring), on a rigid stub of the hub (:func:`_neck_hinges`); else (the
+        default) at the node, the hub a point. Not the default yet: with it the one-cell
+        DEM comes near the cell FEM, but the ring under the cord collapses at
+        0.035-0.045 MPa (docs/fem.md).
     """
 
     segment_length_mm: float | None = DEFAULT_SEGMENT_MM
@@ -111,6 +121,7 @@ class AsBuilt:
     disk_clearance_mm: float = DISK_CLEARANCE_MM
     wall_contact: bool = True
     hinge_hubs: bool = True
+    hinge_at_neck: bool = False
 
     def __post_init__(self):
         if self.segment_length_mm is not None:
@@ -123,12 +134,13 @@ class AsBuilt:
                            nonnegative_length("disk_clearance_mm", self.disk_clearance_mm))
         object.__setattr__(self, "wall_contact", bool(self.wall_contact))
         object.__setattr__(self, "hinge_hubs", bool(self.hinge_hubs))
+        object.__setattr__(self, "hinge_at_neck", bool(self.hinge_at_neck))
 
     @classmethod
     def ideal(cls) -> AsBuilt:
         """The idealised ring: walls as axial bonds, perfect, disks as enumerated, no
         wall contact (the model before walls bent)."""
-        return cls(None, 0.0, 0, 0.0, False, False)
+        return cls(None, 0.0, 0, 0.0, False, False, False)
 
     @property
     def imperfection(self) -> Imperfection:
@@ -139,16 +151,26 @@ class AsBuilt:
         return self.segment_length_mm is not None
 
     def to_dict(self) -> dict:
-        return {"segment_length_mm": self.segment_length_mm,
-                "imperfection_mm": self.imperfection_mm, "seed": self.seed,
-                "disk_clearance_mm": self.disk_clearance_mm, "wall_contact": self.wall_contact,
-                "hinge_hubs": self.hinge_hubs}
+        out = {"segment_length_mm": self.segment_length_mm,
+               "imperfection_mm": self.imperfection_mm, "seed": self.seed,
+               "disk_clearance_mm": self.disk_clearance_mm, "wall_contact": self.wall_contact,
+               "hinge_hubs": self.hinge_hubs}
+        if self.hinge_at_neck:  # (records of hinges at the node keep the keys of before)
+            out["hinge_at_neck"] = True
+        return out
 
     @classmethod
     def from_dict(cls, data: dict) -> AsBuilt:
         from multiscale._validate import dataclass_from_mapping
 
+        # a record written before the necks had their printed place had them at the node
+        data = {"hinge_at_neck": False, **data}
         return dataclass_from_mapping(cls, data, "as-built record", error=ParameterError)
+
+    @property
+    def printed_necks(self) -> bool:
+        """The necks turn at their printed place (beams, hubs and ``hinge_at_neck``)."""
+        return self.hinge_hubs and self.hinge_at_neck and self.beams
 
 
 def _angle(x, joints):
@@ -185,7 +207,13 @@ class WallStructure:
         The first ``n_hinges`` joints are hinges.
     hinge_share : (n_hinges,) array
         Each hinge's stiffness over one neck's ``k_theta`` (1 per cell corner; ``1/m``
-        per pair of the m walls at a node with hubs).
+        per pair of the m walls at a node with hubs; 1 per neck at its printed place).
+    neck_offset_mm : float
+        Distance from a ring node to the necks of its walls (0: the hinges act at the
+        node). When > 0 every wall's second and second-to-last nodes are its necks, and
+        the ``n_hub_joints`` joints after the hinges hold each hub's stubs rigidly
+        together (:func:`_neck_hinges`).
+    n_hub_joints : int
     """
 
     ring: Ring
@@ -198,15 +226,20 @@ class WallStructure:
     joints: np.ndarray
     n_hinges: int
     hinge_share: np.ndarray
+    neck_offset_mm: float = 0.0
+    n_hub_joints: int = 0
 
     @classmethod
     def build(cls, ring: Ring, segment_length_mm: float | None = None,
-              imperfection: Imperfection | None = None, hubs: bool = False) -> WallStructure:
+              imperfection: Imperfection | None = None, hubs: bool = False,
+              necks: bool = False) -> WallStructure:
         """Split every wall of ``ring`` into segments of at most ``segment_length_mm``.
 
         ``None`` keeps every wall one segment (no bending: the axial-bond ring).
         ``hubs``: the hinges as printed, one neck per wall end around a hub that turns
         freely (:func:`_hub_hinges`); else one angle spring per cell corner.
+        ``necks`` (with ``hubs`` and beams): each neck at its printed place, the hub a
+        rigid body out to it (:func:`_neck_hinges`).
         """
         imperfection = Imperfection() if imperfection is None else imperfection
         if segment_length_mm is None:
@@ -215,8 +248,14 @@ class WallStructure:
             segment_length_mm = positive("segment_length_mm", segment_length_mm, "mm")
         moved = np.asarray(ring.nodes, dtype=float) + imperfection.displacements(ring.n_nodes)
         design_lengths = np.asarray(ring.bond_lengths)
-        counts = [1 if math.isinf(segment_length_mm) else max(1, math.ceil(L / segment_length_mm
-                                                                            - 1e-9))
+        necks = bool(necks and hubs and not math.isinf(segment_length_mm))
+        offset = ring.hinge.neck_centre(ring.wall_thickness) if necks else 0.0
+        if necks and design_lengths.min() <= 2.0 * offset + 1e-9:
+            raise GeometryError(
+                f"a wall of {design_lengths.min():.4g} mm is too short for a neck "
+                f"{offset:.4g} mm from each end; use longer walls or a hinge nearer the node")
+        counts = [1 if math.isinf(segment_length_mm) else max(1, math.ceil(
+                      (L - 2.0 * offset) / segment_length_mm - 1e-9))
                   for L in design_lengths]
         if sum(counts) > 200_000:
             raise ParameterError(
@@ -226,17 +265,23 @@ class WallStructure:
         next_node = ring.n_nodes
         bonds, segment_wall, wall_nodes = [], [], []
         for w, ((a, b), n) in enumerate(zip(ring.bonds, counts, strict=True)):
-            s = np.arange(1, n)[:, None] / n
+            # fractions along the moved wall: the necks (if any) and the beam between
+            length = float(np.hypot(*(moved[b] - moved[a])))
+            lo = offset / length
+            s = lo + (1.0 - 2.0 * lo) * np.arange(0 if necks else 1, n + necks)[:, None] / n
             interior = moved[a] + s * (moved[b] - moved[a])
-            chain = np.concatenate([[a], next_node + np.arange(n - 1), [b]]).astype(np.int64)
-            next_node += n - 1
+            chain = np.concatenate([[a], next_node + np.arange(len(s)), [b]]).astype(np.int64)
+            next_node += len(s)
             nodes.append(interior)
             wall_nodes.append(_readonly(chain))
             bonds.append(np.stack([chain[:-1], chain[1:]], axis=1))
-            segment_wall.append(np.full(n, w, dtype=np.int64))
+            segment_wall.append(np.full(len(chain) - 1, w, dtype=np.int64))
         rest = np.vstack(nodes)
         bonds = np.vstack(bonds).astype(np.int64)
-        if hubs:
+        hub_joints = []
+        if necks:
+            hinges, share, hub_joints = _neck_hinges(ring, wall_nodes)
+        elif hubs:
             hinges, share = _hub_hinges(ring, wall_nodes)
         else:
             # one angle spring per cell corner (node, previous, next)
@@ -245,12 +290,12 @@ class WallStructure:
                       for _cell, node, prev, nxt in np.asarray(ring.joints)]
             share = np.ones(len(hinges))
         bending = [(chain[i], chain[i - 1], chain[i + 1])
-                   for chain in wall_nodes for i in range(1, len(chain) - 1)]
-        joints = np.array(hinges + bending, dtype=np.int64).reshape(-1, 3)
+                   for chain in wall_nodes for i in range(1 + necks, len(chain) - 1 - necks)]
+        joints = np.array(hinges + hub_joints + bending, dtype=np.int64).reshape(-1, 3)
         structure = cls(ring, float(segment_length_mm), imperfection, _readonly(rest),
                         _readonly(bonds), _readonly(np.concatenate(segment_wall)),
                         tuple(wall_nodes), _readonly(joints), len(hinges),
-                        _readonly(np.asarray(share, dtype=float)))
+                        _readonly(np.asarray(share, dtype=float)), offset, len(hub_joints))
         structure._check_rest_state()
         return structure
 
@@ -281,19 +326,24 @@ class WallStructure:
 
     @cached_property
     def bending_lengths_mm(self) -> np.ndarray:
-        """Mean length of the two segments at each bending joint, (J - n_hinges,) mm."""
+        """Mean length of the two segments at each bending joint,
+        (J - n_hinges - n_hub_joints,) mm."""
         x = self.rest_nodes_mm
-        j = self.joints[self.n_hinges:]
+        j = self.joints[self.n_hinges + self.n_hub_joints:]
         a = np.hypot(*(x[j[:, 1]] - x[j[:, 0]]).T)
         b = np.hypot(*(x[j[:, 2]] - x[j[:, 0]]).T)
         return _readonly(0.5 * (a + b))
 
     def joint_stiffness(self, k_theta_nmm_per_rad: float, bending_rigidity_nmm2: float
                         ) -> np.ndarray:
-        """Rotational stiffness of every joint, N mm/rad: k_theta, then E I / mean length."""
+        """Rotational stiffness of every joint, N mm/rad: k_theta, then the hubs' (rigid:
+        :func:`_neck_hinges`), then E I / mean length."""
         k = np.empty(len(self.joints))
-        k[: self.n_hinges] = k_theta_nmm_per_rad * self.hinge_share
-        k[self.n_hinges:] = bending_rigidity_nmm2 / self.bending_lengths_mm
+        h, n_hub = self.n_hinges, self.n_hub_joints
+        k[:h] = k_theta_nmm_per_rad * self.hinge_share
+        t = self.ring.wall_thickness
+        k[h:h + n_hub] = HUB_RIGIDITY * 12.0 * bending_rigidity_nmm2 * self.neck_offset_mm / t**2
+        k[h + n_hub:] = bending_rigidity_nmm2 / self.bending_lengths_mm
         return k
 
     # ----------------------------------------------------------------- loops
@@ -390,6 +440,34 @@ def _hub_hinges(ring: Ring, wall_nodes) -> tuple[list, np.ndarray]:
                 rows.append((node, ends[i], ends[j]))
                 share.append(1.0 / m)
     return rows, np.array(share)
+
+
+def _neck_hinges(ring: Ring, wall_nodes) -> tuple[list, np.ndarray, list]:
+    r"""The printed hinges at their place: every wall's second node (and second-to-last)
+    is its neck, a distance d from the ring node (the neck's centre,
+    :meth:`multiscale.geometry.Hinge.neck_centre`); the wall's first segment, node to
+    neck, is a stub of the hub. The neck is one angle spring of :math:`k_	heta` at that
+    node between the stub and the wall (the FEM's k_theta: the wall end clamped at the
+    node, turned about the neck's centre, :func:`multiscale.fem.experiments.hinge_bend`,
+    so its compliance is that of everything between node and neck). The hub with its m
+    stubs is a rigid body that turns freely: an angle spring at the node between every
+    pair of its stubs, each of :math:`E A d` (as stiff across as the stub is along:
+    :data:`HUB_RIGIDITY` times :math:`12 E I d / t^2`, about 1700 :math:`k_	heta` on
+    the default ring, so the hub gives way by less than 0.1 % of a neck's turn and
+    sets no shorter time scale than the stubs' own axial springs).
+
+    Returns the neck rows (shares 1) and the hub rows."""
+    stubs: dict[int, list[int]] = {}
+    rows = []
+    for w, (a, b) in enumerate(np.asarray(ring.bonds)):
+        chain = wall_nodes[w]
+        rows.append((int(chain[1]), int(a), int(chain[2])))
+        rows.append((int(chain[-2]), int(chain[-3]), int(b)))
+        stubs.setdefault(int(a), []).append(int(chain[1]))
+        stubs.setdefault(int(b), []).append(int(chain[-2]))
+    hubs = [(node, ends[i], ends[j]) for node, ends in sorted(stubs.items())
+            for i in range(len(ends)) for j in range(i + 1, len(ends))]
+    return rows, np.ones(len(rows)), hubs
 
 
 def _neighbour(ring: Ring, wall_nodes, node: int, other: int) -> int:

@@ -15,6 +15,7 @@ place they are written)::
     disk_clearance_mm = 0.3           # disks printed smaller by this
     wall_contact = true               # walls touch instead of passing through
     hinge_hubs = true                 # printed necks on free hubs (false: corner springs)
+    hinge_at_neck = false             # necks at their printed place (false: at the node)
     force_tolerance_n = 1e-6
     [ring]                            # Ring parameters (multiscale.geometry.Ring)
     [stiffness]                       # calibration = "fem" (default) | "default" | "cal.json",
@@ -350,6 +351,9 @@ class StudySpec:
         Walls touch each other.
     hinge_hubs : bool
         The hinges as printed (:attr:`multiscale.ring.structure.AsBuilt.hinge_hubs`).
+    hinge_at_neck : bool
+        The necks at their printed place
+        (:attr:`multiscale.ring.structure.AsBuilt.hinge_at_neck`).
     force_tolerance_n : float
         Convergence of every relaxation: largest force below this, N.
     ring : Ring
@@ -373,6 +377,7 @@ class StudySpec:
     disk_clearance_mm: float = DISK_CLEARANCE_MM
     wall_contact: bool = True
     hinge_hubs: bool = True
+    hinge_at_neck: bool = False
     force_tolerance_n: float = 1e-6
     ring: Ring = field(default_factory=Ring)
     stiffness: StiffnessChoice = StiffnessChoice()
@@ -397,7 +402,7 @@ class StudySpec:
                  number("segment_length_mm", self.segment_length_mm, 10.0, "mm"))
         _set(self, "disk_clearance_mm",
              number("disk_clearance_mm", self.disk_clearance_mm, 0.3, "mm", strict=False))
-        for name in ("wall_contact", "hinge_hubs"):
+        for name in ("wall_contact", "hinge_hubs", "hinge_at_neck"):
             if not isinstance(getattr(self, name), bool):
                 raise ParameterError(f"{name} = {getattr(self, name)!r}: give true or false")
         _set(self, "force_tolerance_n",
@@ -483,7 +488,7 @@ class StudySpec:
         clearance, the realisation's own seed."""
         return AsBuilt(self.segment_length_mm, self.imperfection_mm,
                        self.seed_of(conf, realisation), self.disk_clearance_mm,
-                       self.wall_contact, self.hinge_hubs)
+                       self.wall_contact, self.hinge_hubs, self.hinge_at_neck)
 
     def n_ramps(self) -> int:
         """Ramps of the study: per realisation one bulk ramp, and one per shear pressure

@@ -80,3 +80,33 @@ def test_bad_input_is_one_line_and_status_2(tmp_path, capsys, argv, words):
     assert main(["validate", *argv, "--out", str(tmp_path / "v")]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and words in err, err
+
+
+def test_the_necks_at_their_printed_place_bring_the_dem_nearer_the_fem(run):
+    """The idealisation behind the DEM's misfit (docs/fem.md): with its hinges at the
+    nodes the DEM cell is too soft (a snap between 0.0095 and 0.01 MPa); with each neck
+    at its printed place, 4.3 mm along the wall on a rigid hub, the outer wall's
+    displacement and the worst load-bearing contact force come nearer the FEM's at every
+    pressure, and the cell's area shrinks steadily with P as the FEM's does (the hinged
+    DEM's snap leaves its area change at 0.02 MPa below that at 0.01: near the FEM's
+    there by chance, 3 % nearer than the necked DEM's)."""
+    from multiscale.ring.cell import one_cell, pressure_ramp
+
+    result, _ = run
+    packing = read_packings(shipped_packings()["N7"])[0]
+    necks = pressure_ramp(one_cell(packing.positions_mm, 2.0 * packing.radii_mm,
+                                   hinge_at_neck=True), result.pressure_mpa)
+    with_necks = CellComparison(result.pressure_mpa, result.fem_inward_mm,
+                                necks.inward_displacement_mm, result.fem_area_change_mm2,
+                                necks.area_change_mm2, result.fem_forces_n,
+                                necks.contact_forces_n, result.fem_seconds, 0.0,
+                                result.n_unknowns, result.factorisations, True)
+    off = lambda dem, fem: np.abs(dem / fem - 1.0)  # noqa: E731
+    assert np.all(off(with_necks.dem_inward_mm, result.fem_inward_mm)
+                  < off(result.dem_inward_mm, result.fem_inward_mm))
+    assert np.all(np.diff(result.fem_area_change_mm2) < 0)
+    assert np.all(np.diff(with_necks.dem_area_change_mm2) < 0)
+    assert (off(with_necks.dem_area_change_mm2, result.fem_area_change_mm2)[0]
+            < off(result.dem_area_change_mm2, result.fem_area_change_mm2)[0])
+    assert (with_necks.verdict()["worst_force_error"]
+            < result.verdict()["worst_force_error"])

@@ -22,6 +22,11 @@ def empty():
     return one_cell(np.zeros((0, 2)), np.zeros(0))
 
 
+@pytest.fixture(scope="module")
+def empty_necks():
+    return one_cell(np.zeros((0, 2)), np.zeros(0), hinge_at_neck=True)
+
+
 def test_only_cell_zero_moves_and_its_corner_hubs_are_held(empty):
     ring = empty.ring
     free = np.setdiff1d(np.arange(empty.model.n_nodes), empty.fixed_nodes)
@@ -53,11 +58,35 @@ def test_a_wall_end_turns_against_a_clamped_hub_through_one_neck(empty):
     assert parts[kern.HINGE] == pytest.approx(0.5 * k * psi**2, rel=1e-9)
 
 
-def test_the_empty_cell_bows_in_between_the_beams_bounds_and_balances(empty):
+def test_with_printed_necks_a_wall_turns_at_its_neck_against_the_clamped_hub(empty_necks):
+    """Necks at their printed place: cell 0's stubs at a clamped corner are free nodes
+    held by the rigid hub to the fixed neighbours' stubs, and turning the inner wall
+    beyond its neck by psi costs that neck 1/2 k_theta psi^2 exactly."""
+    cell = empty_necks
+    model, ring = cell.model, cell.ring
+    chain = model.structure.wall_nodes[ring.inner_bond(0)]
+    hub, stub, beyond = (int(n) for n in chain[:3])
+    assert hub in cell.corner_nodes and hub in cell.fixed_nodes
+    assert stub not in cell.fixed_nodes
+    x = model.initial_state()
+    psi = 0.01
+    c, s = np.cos(psi), np.sin(psi)
+    d = x[beyond] - x[stub]
+    x[beyond] = x[stub] + np.array([c * d[0] - s * d[1], s * d[0] + c * d[1]])
+    parts = model.energy_and_forces(x, cell.load(0.0))[1]
+    k = model.stiffness.k_theta_nmm_per_rad
+    assert parts[kern.HINGE] == pytest.approx(0.5 * k * psi**2, rel=1e-9)
+
+
+@pytest.mark.parametrize("which", ["empty", "empty_necks"])
+def test_the_empty_cell_bows_in_between_the_beams_bounds_and_balances(which, request):
     """The outer wall (three segments on necks, clamped corner hubs through necks) under
     P bows inward by less than a pinned beam of its chord and more than a clamped one:
     mean deflections q L^4 / (120 E I) and q L^4 / (720 E I), q = P h. Its reactions on
-    the held nodes balance the pressure's resultant on the free ones."""
+    the held nodes balance the pressure's resultant on the free ones. With the necks at
+    their printed place the clamped bound is the beam between the corner necks (the chord
+    less the two rigid stubs): the stubs carry the clamp 4.3 mm into the span."""
+    empty = request.getfixturevalue(which)
     p = 0.0035
     resp = pressure_ramp(empty, [p])
     model, ring = empty.model, empty.ring
@@ -65,7 +94,8 @@ def test_the_empty_cell_bows_in_between_the_beams_bounds_and_balances(empty):
     ei = st.bending_rigidity_nmm2(ring.wall_thickness, ring.height)
     chord = np.linalg.norm(ring.nodes[empty.outer_chain[-1]] - ring.nodes[empty.outer_chain[0]])
     q = p * ring.height
-    clamped, pinned = q * chord**4 / (720 * ei), q * chord**4 / (120 * ei)
+    span = chord - 2.0 * model.structure.neck_offset_mm
+    clamped, pinned = q * span**4 / (720 * ei), q * chord**4 / (120 * ei)
     w = resp.inward_displacement_mm[0]
     assert clamped < w < pinned, (clamped, w, pinned)
     x = resp.states[0]

@@ -105,3 +105,63 @@ def test_the_printed_hinges_are_necks_on_a_free_hub():
         hinge = model.energy_and_forces(x)[1][kern.HINGE]
         expected = 0.5 * k * np.sum((psi - psi.mean()) ** 2)
         assert hinge == pytest.approx(expected, rel=1e-5)
+
+
+@pytest.mark.parametrize("necks", [False, True])
+def test_every_segment_lies_on_its_wall_in_order(ring, necks):
+    """Each wall's chain of nodes is its segments, end to end, and each segment is
+    labelled with its wall: the disks' contacts find a wall through these labels."""
+    walls = WallStructure.build(ring, 10.0, None, hubs=True, necks=necks)
+    assert len(walls.segment_wall) == walls.n_segments
+    for w, chain in enumerate(walls.wall_nodes):
+        segments = walls.segments_of_wall(w)
+        np.testing.assert_array_equal(walls.bonds[segments], np.stack([chain[:-1], chain[1:]], 1))
+        a, b = walls.rest_nodes_mm[chain[0]], walls.rest_nodes_mm[chain[-1]]
+        # every node on the straight wall between its ends, in order
+        t = (walls.rest_nodes_mm[chain] - a) @ (b - a) / np.sum((b - a) ** 2)
+        assert np.all(np.diff(t) > 0)
+        np.testing.assert_allclose(a + t[:, None] * (b - a), walls.rest_nodes_mm[chain],
+                                   atol=1e-9)
+
+
+def test_printed_necks_turn_at_their_place_on_a_rigid_hub():
+    """With the necks at their printed place each wall's second and second-to-last nodes
+    lie at the neck's centre (Hinge.neck_centre from the node); turning the wall beyond a
+    neck about it by psi costs that one neck 1/2 k_theta psi^2 exactly, and every pair of
+    stubs at a hub is held by a spring of E A d (the hub rigid, ~1700 k_theta)."""
+    from multiscale.ring import RingModel, Stiffness
+    from multiscale.ring import _kernels as kern
+    from multiscale.ring.structure import AsBuilt
+
+    ring = Ring()
+    k = 173.5
+    st = Stiffness.default(k_theta_nmm_per_rad=k)
+    model = RingModel.build(ring, "empty", st, as_built=AsBuilt(
+        segment_length_mm=10.0, imperfection_mm=0.0, hinge_at_neck=True))
+    walls = model.structure
+    d = ring.hinge.neck_centre(ring.wall_thickness)
+    assert walls.neck_offset_mm == d
+    x0 = model.initial_state()
+    for chain in walls.wall_nodes:
+        for end, neck in ((chain[0], chain[1]), (chain[-1], chain[-2])):
+            assert np.linalg.norm(x0[neck] - x0[end]) == pytest.approx(d, rel=1e-12)
+    chain = walls.wall_nodes[ring.inner_bond(0)]
+    neck, beyond = int(chain[1]), int(chain[2])
+    psi = 0.01
+    c, s = np.cos(psi), np.sin(psi)
+    x = x0.copy()
+    r = x0[beyond] - x0[neck]
+    x[beyond] = x0[neck] + [c * r[0] - s * r[1], s * r[0] + c * r[1]]
+    assert model.energy_and_forces(x)[1][kern.HINGE] == pytest.approx(0.5 * k * psi**2,
+                                                                     rel=1e-9)
+    h, n_hub = walls.n_hinges, walls.n_hub_joints
+    hubs = walls.joints[h:h + n_hub]
+    stubs = {int(n) for chain in walls.wall_nodes for n in (chain[1], chain[-2])}
+    assert set(hubs[:, 0]) == set(range(ring.n_nodes))
+    assert set(hubs[:, 1:].ravel()) == stubs
+    # 3 walls at every corner: 3 pairs; 2 at the outer wall's middle hubs: 1 pair
+    assert n_hub == 3 * 2 * ring.n_cells + (ring.n_nodes - 2 * ring.n_cells)
+    ei = st.bending_rigidity_nmm2(ring.wall_thickness, ring.height)
+    k_hub = model._arrays["k_joint"][h:h + n_hub]
+    np.testing.assert_allclose(k_hub, 12 * ei * d / ring.wall_thickness**2, rtol=1e-12)
+    assert k_hub.min() > 1000 * k
