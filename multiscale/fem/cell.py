@@ -82,6 +82,7 @@ __all__ = [
     "pressure_ramp",
     "shear_ramp",
     "symmetric_disk",
+    "wedged_disks",
     "write_cell",
 ]
 
@@ -248,6 +249,74 @@ def symmetric_disk(ring: Ring | None = None, clearance_mm: float = 0.0) -> tuple
     room = free.signed_distances(s[:, None] * direction)
     best = int(np.argmax(room))
     return s[best] * direction, 2.0 * float(room[best]) - float(clearance_mm)
+
+
+def wedged_disks(ring: Ring | None = None, inner_diameter_mm: float = 19.0,
+                 outer_diameter_mm: float = 16.0) -> tuple:
+    """Five disks of cell 0, mirror-symmetric about its axis, that the walls hold, and
+    none touching anything on the axis: ``(centres (5, 2), diameters (5,))`` in mm, every
+    contact at zero gap.
+
+    Disks 1, 2 (``inner_diameter_mm``) sit in the inner corners, each touching the inner
+    wall and its radial wall; disks 3, 4 (``outer_diameter_mm``) in the outer corners,
+    each touching its radial wall and the outer wall's end chord; disk 0, on the axis,
+    touches these four and no wall. Every disk's contact normals span the plane, so the
+    walls hold each disk (a single disk on the axis is held by nothing along the walls
+    it touches: the largest, 45.0 mm, touches the inner wall and the outer wall's middle
+    chord and clears each radial wall by 0.69 mm). Mirrored disks are paired (1, 2) and
+    (3, 4), and no contact lies on the axis, where a node-to-segment contact's slave node
+    would face the mirrored mesh's master vertex on the axis and take the normal of one
+    of its two edges. With the defaults disk 0 is 23.8 mm and every wall contact 8.6-9.7
+    mm from the nodes, clear of the hinges' notches (6.3 mm).
+
+    Raises
+    ------
+    GeometryError
+        if the disks overlap each other or disk 0 reaches a wall.
+    """
+    from scipy.optimize import brentq
+
+    ring = Ring() if ring is None else ring
+    r_in = positive_length("inner_diameter_mm", inner_diameter_mm, GeometryError) / 2.0
+    r_out = positive_length("outer_diameter_mm", outer_diameter_mm, GeometryError) / 2.0
+    loop = ring.nodes[list(ring.cell_nodes[0])]
+    half = ring.wall_thickness / 2.0
+
+    def corner(i, r):  # the disk of radius r touching the inner faces of both walls at i
+        rows, offsets = [], []
+        for a, b in ((loop[i - 1], loop[i]), (loop[i], loop[(i + 1) % len(loop)])):
+            e = (b - a) / np.linalg.norm(b - a)
+            normal = np.array([-e[1], e[0]])  # inward: the loop is counter-clockwise
+            rows.append(normal)
+            offsets.append(float(normal @ a) + half + r)
+        return np.linalg.solve(np.array(rows), np.array(offsets))
+
+    inner, outer = corner(len(loop) - 1, r_in), corner(len(loop) - 2, r_out)
+    angle = math.pi / ring.n_cells
+    direction = np.array([math.cos(angle), math.sin(angle)])
+
+    def misfit(s):  # disk 0 at s on the axis touching disk 1, against disk 3
+        x = s * direction
+        return (np.linalg.norm(x - inner) - r_in) - (np.linalg.norm(x - outer) - r_out)
+
+    s = brentq(misfit, float(inner @ direction), float(outer @ direction), xtol=1e-13)
+    centre = s * direction
+    radius = float(np.linalg.norm(centre - inner)) - r_in
+    mirror = 2.0 * np.outer(direction, direction) - np.eye(2)
+    centres = np.array([centre, inner, mirror @ inner, outer, mirror @ outer])
+    radii = np.array([radius, r_in, r_in, r_out, r_out])
+    gap = np.linalg.norm(centres[:, None] - centres[None], axis=2) - radii[:, None] - radii
+    touching = {(0, 1), (0, 2), (0, 3), (0, 4)}
+    for j in range(5):
+        for k in range(j + 1, 5):
+            if (j, k) not in touching and gap[j, k] <= 0.0:
+                raise GeometryError(f"disks {j} and {k} overlap by {-gap[j, k]:.4g} mm; give "
+                                    "smaller corner disks")
+    room = float(np.atleast_1d(ring.cell.free_region.signed_distances(centre[None]))[0])
+    if radius <= 0.0 or room <= radius:
+        raise GeometryError(f"the centred disk (diameter {2 * radius:.4f} mm) reaches a wall; "
+                            "give larger corner disks")
+    return centres, 2.0 * radii
 
 
 @dataclass(frozen=True, eq=False)

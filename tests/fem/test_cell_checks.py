@@ -1,0 +1,211 @@
+"""Checks of the cell FEM (issue 14, "must show"): a symmetric cell gives symmetric fields
+and contact forces to the solver's tolerance; the answer converges under mesh refinement;
+with rigid walls the FEM and the DEM give the same force for a disk between two walls.
+
+Tolerances come from the numerics: the solver's residual (its convergence criterion),
+the round-off of the penalty's penetrations, the discretisation's own convergence, the
+fit's stated accuracy.
+"""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.sparse.linalg as spla
+from scipy.spatial import cKDTree
+
+from multiscale.fem._mirror import mirror_matrix, reflect
+from multiscale.fem.cell import (
+    CELL_OPTIONS,
+    CellSetup,
+    build_cell,
+    pressure_ramp,
+    symmetric_disk,
+    wedged_disks,
+)
+from multiscale.geometry import Ring
+
+COARSE = {"contact_size_mm": 0.1, "size_mm": 2.0, "wall_size_mm": 1.0, "hinge_size_mm": 0.2}
+#: Machine epsilon.
+EPS = np.finfo(float).eps
+
+
+# ------------------------------------------------------------------ the symmetric cell
+def _walls(ring):
+    """Each wall of cell 0's loop (edge i: vertex i to i + 1): the inward unit normal of its
+    inner face and that face's offset (normal . x = offset on the face), mm."""
+    loop = ring.nodes[list(ring.cell_nodes[0])]
+    out = []
+    for a, b in zip(loop, np.roll(loop, -1, axis=0), strict=True):
+        e = (b - a) / np.linalg.norm(b - a)
+        normal = np.array([-e[1], e[0]])  # inward: the loop is counter-clockwise
+        out.append((normal, float(normal @ a) + ring.wall_thickness / 2.0))
+    return out
+
+
+def _held(normals) -> bool:
+    """Whether frictionless contacts of these normals (pushing on a disk) hold it in the
+    plane: zero is strictly inside their convex hull (they span the plane positively)."""
+    from scipy.optimize import linprog
+    normals = np.asarray(normals, float).reshape(-1, 2)
+    if np.linalg.matrix_rank(normals) < 2:
+        return False
+    # sum c_i n_i = 0, sum c_i = 1, c_i >= margin: feasible for some margin > 0
+    result = linprog(-np.r_[np.zeros(len(normals)), 1.0],
+                     A_eq=np.c_[np.r_[normals.T, np.ones((1, len(normals)))],
+                                np.r_[0.0, 0.0, 0.0]],
+                     b_eq=[0.0, 0.0, 1.0],
+                     A_ub=np.c_[-np.eye(len(normals)), np.ones(len(normals))],
+                     b_ub=np.zeros(len(normals)), bounds=[(None, None)] * (len(normals) + 1))
+    return bool(result.success and -result.fun > 1e-6)
+
+
+def test_no_single_centred_disk_is_held_sideways():
+    # On the axis the cell is 45.0 mm between the inner wall and the outer wall's middle
+    # chord, and wider between its radial walls: a centred disk that touches both radial
+    # walls does not fit, so any centred disk has room to slide along the walls it
+    # touches (the FEM's earlier symmetry attempt drifted sideways and did not converge).
+    ring = Ring()
+    walls = _walls(ring)
+    angle = math.pi / ring.n_cells
+    centre, diameter = symmetric_disk(ring)
+    assert diameter == pytest.approx(45.0, abs=0.01)
+    radial = [w for w in (0, len(walls) - 2)]
+    clearance = [walls[w][0] @ centre - walls[w][1] - diameter / 2.0 for w in radial]
+    np.testing.assert_allclose(clearance, 0.69, atol=0.01)
+    # the smallest centred disk touching both radial walls: s sin(pi/n) - t/2 = R
+    radius = lambda s: s * math.sin(angle) - ring.wall_thickness / 2.0  # noqa: E731
+    inner_face = walls[-1][1]  # the inner wall's normal is the axis
+    s = (inner_face - ring.wall_thickness / 2.0) / (1.0 - math.sin(angle))  # touches it too
+    assert 2.0 * radius(s) > diameter + 1.0
+    # the 45 mm disk touches the inner wall and the middle chord only: not held
+    assert not _held(_pushes(np.array([centre]), np.array([diameter / 2.0]), 0, walls, 1e-3))
+    # ... and every disk of the five-disk cell of the symmetry test below is held
+    centres, diameters = wedged_disks(ring)
+    for k in range(len(diameters)):
+        assert _held(_pushes(centres, diameters / 2.0, k, walls, 1e-9)), f"disk {k}"
+
+
+def _pushes(centres, radii, k, walls, tol):
+    """The unit normals of the contacts (gap below ``tol`` mm) pushing on disk k."""
+    out = []
+    for j in range(len(radii)):
+        gap = np.linalg.norm(centres[k] - centres[j]) - radii[j] - radii[k]
+        if j != k and gap < tol:
+            out.append((centres[k] - centres[j]) / np.linalg.norm(centres[k] - centres[j]))
+    out += [n for n, o in walls if n @ centres[k] - o - radii[k] < tol]
+    return out
+
+
+@pytest.fixture(scope="module")
+def wedged(tmp_path_factory):
+    centres, diameters = wedged_disks()
+    return build_cell(CellSetup(centres, diameters, symmetric=True, **COARSE),
+                      mesh_dir=tmp_path_factory.mktemp("wedged"))
+
+
+WEDGED_PRESSURES = [0.005, 0.01]
+
+
+@pytest.fixture(scope="module")
+def wedged_ramp(wedged):
+    return pressure_ramp(wedged, WEDGED_PRESSURES)
+
+
+def _state(cell, displacement, pressure):
+    """The residual (n_dofs,), the tangent and the contact states at a converged state."""
+    model = cell.model
+    u = np.zeros(model.n_dofs)
+    u[model.nodal_dofs.T] = displacement
+    force, tangent = model.internal(u)
+    states = model.contact_states(u)
+    for state in states:
+        force = force + state.residual()
+        tangent = tangent + state.tangent()
+    return u, force - cell.pressure_forces(pressure), tangent, states
+
+
+def _mirrored_contact(name, partner_disk, partner_wall):
+    if "wall" in name:
+        j, w = (int(s.split()[1]) for s in name.split("-"))
+        return f"disk {partner_disk[j]}-wall {partner_wall[w]}"
+    j, k = sorted(partner_disk[int(s.split()[1])] for s in name.split("-"))
+    return f"disk {j}-disk {k}"
+
+
+def test_a_symmetric_cell_has_symmetric_fields_and_contact_forces(wedged, wedged_ramp):
+    """The five held disks of :func:`wedged_disks` on the mirrored mesh under a pressure.
+
+    The exact discrete equilibrium u* is symmetric; the solver stops at u with a
+    residual r below rtol x scale. For the penalty problem at a fixed active set and
+    pairing (linear elasticity: the residual is affine in u) u - u* = K^-1 r exactly,
+    so u's asymmetry is at most 2 |K^-1 r| plus the round-off of a solve with the
+    tangent's condition number kappa; a contact force carries in addition the
+    round-off of its penetrations (k eps |x| per node, k the nodal penalty spring).
+    """
+    cell, model = wedged, wedged.model
+    point, direction = cell.setup.axis
+    tangent_dir = cell.setup.tangent
+    points = model.points
+    distance, partner = cKDTree(points).query(reflect(points, point, direction))
+    assert distance.max() < 1e-9  # the mesh is its own mirror image
+    held = np.concatenate([cell.hubs[i] for i in cell.corner_hubs])
+    fixed = model.node_dofs(held)
+    free = np.setdiff1d(np.arange(model.n_dofs), fixed)
+    mirror = mirror_matrix(direction)
+    partner_disk = {0: 0, 1: 2, 2: 1, 3: 4, 4: 3}
+    loop = cell.setup.loop
+    middles = 0.5 * (loop + np.roll(loop, -1, axis=0))
+    partner_wall = {w: int(np.argmin(np.linalg.norm(middles - m, axis=1)))
+                    for w, m in enumerate(reflect(middles, point, direction))}
+    disk0 = np.unique(model.mesh.t[:, cell.fem_mesh.elements("disk_0")])
+    curve = wedged_ramp
+    for i, pressure in enumerate(WEDGED_PRESSURES):
+        displacement = curve.fields.displacement[i]
+        u, residual, stiffness, states = _state(cell, displacement, pressure)
+        scale = max(np.linalg.norm(cell.pressure_forces(pressure)),
+                    np.linalg.norm(residual[fixed]))
+        assert np.linalg.norm(residual[free]) <= CELL_OPTIONS.rtol * scale
+        matrix = stiffness[free][:, free].tocsc()
+        error = np.zeros(model.n_dofs)
+        error[free] = spla.splu(matrix).solve(residual[free])
+        exact = u - error
+        _, _, _, exact_states = _state(cell, model.displacement(exact), pressure)
+        for a, b in zip(states, exact_states, strict=True):  # the same piecewise-linear piece
+            assert np.array_equal(a.gap <= 0.0, b.gap <= 0.0)
+            assert np.array_equal(a.pairing, b.pairing)
+        smallest = spla.eigsh(matrix, k=1, sigma=0, which="LM", return_eigenvectors=False)[0]
+        largest = spla.eigsh(matrix, k=1, which="LA", tol=1e-3, return_eigenvectors=False)[0]
+        roundoff = EPS * largest / smallest * np.abs(displacement).max()
+        # in the cell's frame (along the axis a, across it t): u_t flips, u_a is the same
+        frame = np.array([direction, tangent_dir])
+        mine, theirs = displacement @ frame.T, displacement[partner] @ frame.T
+        asymmetry = np.abs(np.c_[theirs[:, 0] - mine[:, 0], theirs[:, 1] + mine[:, 1]]).max()
+        tolerance = 2.0 * np.abs(error).max() + roundoff
+        print(f"P = {pressure} MPa: asymmetry {asymmetry:.2e} mm, tolerance {tolerance:.2e} mm "
+              f"(2 |K^-1 r| {2 * np.abs(error).max():.2e}, round-off {roundoff:.2e}), "
+              f"|u| {np.abs(displacement).max():.3g} mm")
+        assert asymmetry <= tolerance
+        exact_disp = model.displacement(exact)
+        assert np.abs(exact_disp[partner] - exact_disp @ mirror.T).max() <= roundoff
+        # the centred disk moves inward along the axis, not across it
+        mean = displacement[disk0].mean(axis=0)
+        assert abs(mean @ tangent_dir) <= tolerance
+        assert mean @ direction < -100.0 * tolerance
+        # mirrored contacts carry the same force
+        forces, exact_forces = cell.contact_forces(states), cell.contact_forces(exact_states)
+        k = max(float(s.stiffness.max()) for s in states)
+        nodes = max(int(np.count_nonzero(s.gap <= 0.0)) for s in states)
+        floor = 2.0 * nodes * k * EPS * np.abs(points).max()
+        worst = 0.0
+        loaded = [name for name, f in forces.items() if f > 0.1 * max(forces.values())]
+        assert len(loaded) == 12  # the four disk-disk and eight disk-wall contacts
+        for name in loaded:
+            other = _mirrored_contact(name, partner_disk, partner_wall)
+            allowed = (abs(forces[name] - exact_forces[name])
+                       + abs(forces[other] - exact_forces[other]) + floor)
+            worst = max(worst, abs(forces[name] - forces[other]) / allowed)
+            assert abs(forces[name] - forces[other]) <= allowed, (name, other)
+        print(f"   contact forces {min(forces[n] for n in loaded):.3f}-"
+              f"{max(forces.values()):.3f} N: worst mirrored difference {worst:.2f} of its "
+              f"tolerance (penetration round-off {floor:.1e} N)")
