@@ -209,3 +209,109 @@ def test_a_symmetric_cell_has_symmetric_fields_and_contact_forces(wedged, wedged
         print(f"   contact forces {min(forces[n] for n in loaded):.3f}-"
               f"{max(forces.values()):.3f} N: worst mirrored difference {worst:.2f} of its "
               f"tolerance (penetration round-off {floor:.1e} N)")
+
+
+# ------------------------------------------------- one disk between rigid walls: FEM and DEM
+def _between_walls(ring):
+    """The centre of cell 0's axis between the inner wall's face and the outer wall's middle
+    chord's (parallel, both normal to the axis) and their distance, mm."""
+    walls = _walls(ring)
+    (_, inner), (_, outer) = walls[-1], walls[len(walls) // 2 - 1]
+    angle = math.pi / ring.n_cells
+    axis = np.array([math.cos(angle), math.sin(angle)])
+    return 0.5 * (inner - outer) * axis, -outer - inner, axis
+
+
+def _dem_forces(ring, overlaps_mm, stiffness, segment_length_mm):
+    """The ring DEM's force (N) on a disk pressed between the inner wall and the outer
+    wall's middle chord (fixed, rigid) by ``overlaps_mm`` on each, one row per overlap:
+    from the compiled kernel, the forces on the walls' nodes beyond the disk's centre
+    (outer) and before it (inner), no node held; then from the model's contact list
+    (what the cell comparison reads), outer and inner; and the number of (disk, wall
+    segment) pairs in contact."""
+    from multiscale.ring.cell import one_cell
+    from multiscale.ring.loads import NO_LOAD
+
+    centre, gap, axis = _between_walls(ring)
+    rows = []
+    for overlap in np.atleast_1d(overlaps_mm):
+        cell = one_cell([centre], [gap + 2.0 * overlap], ring=ring, stiffness=stiffness,
+                        segment_length_mm=segment_length_mm)
+        model = cell.model
+        x = model.initial_state()
+        _, _, force = model.energy_and_forces(x, NO_LOAD)
+        beyond = (x[: model.n_nodes] - centre) @ axis > 0.0
+        walls = force[: model.n_nodes] @ axis
+        listed = cell.contact_forces(x)
+        rows.append((walls[beyond].sum(), -walls[~beyond].sum(), listed["disk 0-wall 2"],
+                     listed["disk 0-wall 5"], len(model.contacts(x)["pw"])))
+    return np.array(rows)
+
+
+@pytest.fixture(scope="module")
+def calibration_run(tmp_path_factory):
+    """The FEM calibration of the ring's parts for the disk that spans cell 0 on its axis
+    (45.0 mm), and its record as a file."""
+    from multiscale.fem.calibrate import CalibrationConfig, calibrate
+
+    ring = Ring()
+    _, gap, _ = _between_walls(ring)
+    config = CalibrationConfig.for_ring(ring, disk_diameter_mm=round(gap, 3))
+    run = calibrate(config, mesh_dir=tmp_path_factory.mktemp("calibration"))
+    path = tmp_path_factory.mktemp("record") / "calibration.json"
+    run.calibration.to_json(path)
+    return ring, run, path
+
+
+@pytest.mark.parametrize("case, fitted", [("disk-plates", "disk-plates (rigid plate)"),
+                                          ("disk-wall", "disk-wall")])
+def test_fem_and_dem_give_the_same_force_for_a_disk_between_two_walls(calibration_run, case,
+                                                                      fitted):
+    """One disk between two walls at the FEM's approaches, in both models.
+
+    ``disk-plates``: rigid walls, the FEM's disk between two rigid plates (per contact
+    half the plates' approach), the DEM's disk-wall law set to the record's fit of it;
+    ``disk-wall``: the ring's own disk-wall law (the record's fit of a disk on a PLA wall,
+    the wall's compliance in the law) against that FEM curve. The DEM reads the record
+    file as the ring does (``StiffnessChoice`` -> ``Stiffness`` -> the kernel's energy
+    scale k R^alpha), its walls fixed and rigid, with 8 mm segments so that the disk
+    touches each wall inside one segment (see the next test). Equal within the fit's
+    stated accuracy (its largest relative error over these forces).
+    """
+    from multiscale.fem.calibrate import fit_springs
+    from multiscale.ring.calibrated import StiffnessChoice
+
+    ring, run, path = calibration_run
+    curve = run.curves[case]
+    per_contact = curve.approach_mm / (2.0 if case == "disk-plates" else 1.0)
+    fit = run.calibration.fit["contacts"][fitted]
+    assert fit_springs(curve.force_n, per_contact).summary() == pytest.approx(fit, rel=1e-12)
+    prefactor, exponent = fit["power_prefactor"], fit["power_exponent"]
+    overrides = (() if case == "disk-wall" else
+                 (("k_pb_n_per_mm", prefactor), ("alpha_pb", exponent + 1.0)))
+    choice = StiffnessChoice(calibration=str(path), overrides=overrides)
+    dem = _dem_forces(ring, per_contact, choice, segment_length_mm=8.0)
+    assert np.all(dem[:, 4] == 2)  # one segment of each wall
+    # both walls, the kernel's and the contact list's forces: one force
+    np.testing.assert_allclose(dem[:, :4], dem[:, :1].repeat(4, axis=1), rtol=1e-9)
+    # the DEM's law, as fitted: F = A delta^n
+    np.testing.assert_allclose(dem[:, 0], prefactor * per_contact ** exponent, rtol=1e-9)
+    error = np.abs(dem[:, 0] / curve.force_n - 1.0)
+    print(f"{case}: {len(error)} forces {curve.force_n[0]:g}-{curve.force_n[-1]:g} N, "
+          f"DEM/FEM - 1 up to {error.max():.2e} (fit's stated accuracy "
+          f"{fit['power_max_rel_error']:.2e}, rms {fit['power_rms_rel_error']:.2e})")
+    assert error.max() <= fit["power_max_rel_error"] * (1.0 + 1e-9)
+
+
+@pytest.mark.xfail(strict=True, reason="ring DEM bug: a disk pressed on a straight wall at "
+                   "the node between two of its segments is pushed by both segments, with the "
+                   "whole overlap each (twice the contact law); with the default 10 mm "
+                   "segments a disk centred on a cell's axis sits on such nodes of the inner "
+                   "wall and the outer wall's middle chord")
+def test_a_disk_at_a_joint_of_a_walls_segments_is_pushed_once():
+    from multiscale.ring.stiffness import Stiffness
+
+    stiffness = Stiffness.default()  # linear springs: F = k_pb delta
+    overlap = 1e-3
+    dem = _dem_forces(Ring(), [overlap], stiffness, segment_length_mm=10.0)[0]
+    np.testing.assert_allclose(dem[:4], stiffness.k_pb_n_per_mm * overlap, rtol=1e-9)
