@@ -315,3 +315,53 @@ def test_a_disk_at_a_joint_of_a_walls_segments_is_pushed_once():
     overlap = 1e-3
     dem = _dem_forces(Ring(), [overlap], stiffness, segment_length_mm=10.0)[0]
     np.testing.assert_allclose(dem[:4], stiffness.k_pb_n_per_mm * overlap, rtol=1e-9)
+
+
+# ------------------------------------------------------------------ mesh refinement
+def _empty_cell(scale, mesh_dir, pressure_mpa=0.0035):
+    """The cell's walls alone under ``pressure_mpa`` (the disk's dofs held, no contacts) on
+    the coarse mesh with every size times ``scale``: the outer face's mean inward
+    displacement (mm) and the cavity's area change (mm^2), and the unknowns. Linear: one
+    solve."""
+    from multiscale.fem.solver import NewtonOptions, solve
+
+    centre, _ = symmetric_disk()
+    sizes = {name: value * scale for name, value in COARSE.items()}
+    cell = build_cell(CellSetup([centre], [10.0], symmetric=True, **sizes), mesh_dir=mesh_dir)
+    model = cell.model
+    model.contacts.clear()  # this model only: the walls alone
+    held = np.concatenate([cell.hubs[i] for i in cell.corner_hubs])
+    fixed = np.concatenate([model.node_dofs(held), cell.disk_dofs])
+    load = cell.pressure_forces(pressure_mpa)
+    step = solve(model, [1.0], fixed, lambda _: np.zeros(len(fixed)), lambda _: load,
+                 NewtonOptions(rtol=1e-10))[0]
+    return (cell.inward_displacement(step.u), cell.cavity_area(step.u) - cell.cavity_area(),
+            model.n_dofs - len(fixed))
+
+
+def _check_refinement(scales, tmp_path, smallest_order):
+    rows = np.array([_empty_cell(s, tmp_path)[:2] for s in scales])
+    steps = np.abs(np.diff(rows, axis=0))
+    orders = np.log2(steps[:-1] / steps[1:])
+    print(f"walls alone at 0.0035 MPa, sizes x {scales}: inward {rows[:, 0]} mm, area change "
+          f"{rows[:, 1]} mm^2; observed orders {orders.T.tolist()}")
+    # a conforming displacement FEM is too stiff, and less so on a finer mesh: the
+    # compliance (the load's work-conjugate, P h L x the inward displacement) grows
+    assert np.all(np.diff(rows[:, 0]) > 0.0)
+    # and the changes fall faster than the mesh size (P1: h^2 for the compliance)
+    assert np.all(orders > smallest_order)
+    return orders
+
+
+def test_the_walls_converge_under_mesh_refinement(tmp_path):
+    # measured: inward 0.017904, 0.018692, 0.019021 mm (changes 7.9e-4, 3.3e-4: order 1.26),
+    # area change -1.138, -1.192, -1.214 mm^2 (order 1.29)
+    _check_refinement([2.0, 1.0, 0.5], tmp_path, smallest_order=1.0)
+
+
+@pytest.mark.slow
+def test_the_walls_converge_at_second_order(tmp_path):
+    # measured: ... 0.019114 mm at x 0.25 (135 650 unknowns): orders 1.26, 1.82 (inward),
+    # 1.29, 1.82 (area change): the asymptotic h^2 of P1 for the compliance
+    orders = _check_refinement([2.0, 1.0, 0.5, 0.25], tmp_path, smallest_order=1.0)
+    assert np.all((orders[-1] > 1.5) & (orders[-1] < 2.5))
