@@ -10,15 +10,21 @@ ramp to 0.07 MPa (reported as not converged while Newton's method stalls on it).
 """
 
 import argparse
+import resource
 import time
+import tracemalloc
 
 import numpy as np
 import scipy.sparse.linalg as spla
 
 from multiscale.dem.packing import read_packings, shipped_packings
 from multiscale.errors import ConvergenceError
-from multiscale.fem.cell import CellSetup, build_cell, pressure_ramp
-from multiscale.fem.solver import LINEAR_SOLVERS
+from multiscale.fem.cell import CELL_OPTIONS, CellSetup, build_cell, pressure_ramp
+from multiscale.fem.solver import LINEAR_SOLVERS, NewtonOptions
+
+#: The damped Newton (Levenberg-Marquardt) iteration the cell used before the condensed
+#: method, for comparison.
+LM_OPTIONS = NewtonOptions(damping=1e-8, max_iterations=150, max_gap_change_mm=0.5)
 
 COARSE = {"contact_size_mm": 0.1, "size_mm": 2.0, "wall_size_mm": 1.0, "hinge_size_mm": 0.2}
 
@@ -27,6 +33,7 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--coarse", action="store_true")
     parser.add_argument("--no-ramp", action="store_true")
+    parser.add_argument("--method", choices=("condensed", "damped"), default="condensed")
     args = parser.parse_args()
     packing = read_packings(shipped_packings()["N7"])[0]
     kwargs = COARSE if args.coarse else {}
@@ -69,17 +76,30 @@ def main():
           f"{1e3 * (time.perf_counter() - start):.1f} ms")
     if args.no_ramp:
         return
+    options = CELL_OPTIONS if args.method == "condensed" else LM_OPTIONS
+    tracemalloc.start()
     start = time.perf_counter()
     try:
-        curve = pressure_ramp(cell, np.linspace(0.0035, 0.07, 20), keep_fields=False)
+        curve = pressure_ramp(cell, np.linspace(0.0035, 0.07, 20), options=options,
+                              keep_fields=False)
     except ConvergenceError as exc:
         print(f"20-step ramp: not converged after {time.perf_counter() - start:.1f} s: {exc}")
         return
+    elapsed = time.perf_counter() - start
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
     t = curve.timings
-    print(f"20-step ramp: {time.perf_counter() - start:.1f} s; Newton iterations per step "
-          f"{curve.newton_iterations.tolist()}; assembly {t.assembly:.1f} s (contact search "
-          f"{t.contact_search:.1f} s), factorisation {t.factorisation:.1f} s; "
-          f"{t.iterations} factorisations, {t.held_pairings} held pairings")
+    print(f"20-step ramp ({args.method}): {elapsed:.1f} s; {curve.n_unknowns} unknowns; "
+          f"iterations per step {curve.newton_iterations.tolist()} "
+          f"(total {int(curve.newton_iterations.sum())})")
+    print(f"  assembly {t.assembly:.2f} s (contact search {t.contact_search:.2f} s); "
+          f"factorisation and solves {t.factorisation:.2f} s (flexibility columns "
+          f"{t.condensation:.2f} s); small contact problems {t.contact_problem:.2f} s")
+    print(f"  {t.factorisations} factorisations, {t.solves} right-hand sides, "
+          f"{t.held_pairings} held pairings; peak traced memory {peak / 2**20:.0f} MiB, "
+          f"max RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**10:.0f} MiB")
+    print(f"  inward displacement at 0.07 MPa {curve.inward_displacement_mm[-1]:.6g} mm, "
+          f"area strain {curve.area_strain[-1]:.6g}")
 
 
 if __name__ == "__main__":

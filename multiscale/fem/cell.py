@@ -609,7 +609,7 @@ def _ramp(cell: CellModel, kind, pressures, shears, options, progress, keep_fiel
         return np.interp(step, np.arange(len(path_p)), path_p) * unit
 
     timings = Timings()
-    if options.damping > 0.0:
+    if options.damping > 0.0 or options.method == "condensed":
         results = solve(model, steps, fixed, prescribed, external, options,
                         progress=progress, timings=timings)
     else:
@@ -637,7 +637,7 @@ def _ramp(cell: CellModel, kind, pressures, shears, options, progress, keep_fiel
 #: The cell's Newton options: the damped (Levenberg-Marquardt) iteration of
 #: :func:`multiscale.fem.solver.solve` on the total potential energy, a gap changing by
 #: at most 0.5 mm per update; ``max_iterations`` counts factorisations.
-CELL_OPTIONS = NewtonOptions(damping=1e-8, max_iterations=150, max_gap_change_mm=0.5)
+CELL_OPTIONS = NewtonOptions(method="condensed", max_iterations=40)
 
 #: The penalty's scale in the stages of the first load step (continuation).
 _STAGES = (1e-4, 1e-3, 1e-2, 1e-1, 1.0)

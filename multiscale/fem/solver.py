@@ -33,6 +33,7 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 import scipy.sparse as sp
@@ -40,6 +41,7 @@ import scipy.sparse.linalg as spla
 from skfem import Basis, ElementTriP1, ElementVector, asm
 
 from multiscale.errors import ConvergenceError, ParameterError
+from multiscale.fem._condensed import Condensation, contact_problem
 from multiscale.fem.elasticity import (
     linear_elasticity,
     neo_hookean,
@@ -47,8 +49,8 @@ from multiscale.fem.elasticity import (
     von_mises_plane,
 )
 
-__all__ = ["LAWS", "LINEAR_SOLVERS", "NewtonOptions", "Part", "Model", "StepResult", "Timings",
-           "solve"]
+__all__ = ["LAWS", "LINEAR_SOLVERS", "METHODS", "NewtonOptions", "Part", "Model", "StepResult",
+           "Timings", "solve"]
 
 log = logging.getLogger(__name__)
 
@@ -58,6 +60,10 @@ LAWS = ("linear", "neo-hookean")
 #: (``permc_spec``), in symmetric mode (the tangent is symmetric).
 LINEAR_SOLVERS = {"superlu-mmd": "MMD_AT_PLUS_A", "superlu-colamd": "COLAMD",
                   "superlu-mmd-ata": "MMD_ATA"}
+#: Iterations at one load: Newton's method on the whole system (``damping`` > 0: its
+#: damped form), or the contacts condensed onto their nodes with one factorisation of
+#: the bodies' stiffness per ramp (:mod:`multiscale.fem._condensed`; linear parts).
+METHODS = ("newton", "condensed")
 
 
 @dataclass(frozen=True)
@@ -85,7 +91,11 @@ class NewtonOptions:
     counts every linear solve, rejected trials included);
     ``max_gap_change_mm``: with damping, a trial that changes a contact gap by more than
     this (linearised, mm) is rejected as if it raised the energy (a body must not be
-    thrown through another, where the penalty energy would be low again).
+    thrown through another, where the penalty energy would be low again);
+    ``method``: one of :data:`METHODS`;
+    ``working_gap_mm``: with ``method="condensed"``, the slave nodes open by more than
+    this (mm) are left out of the small contact problem of an iteration (the work, not
+    the answer: one that closes enters at the next iteration).
     """
 
     rtol: float = 1e-6
@@ -94,8 +104,15 @@ class NewtonOptions:
     linear_solver: str = "superlu-mmd"
     damping: float = 0.0
     max_gap_change_mm: float = float("inf")
+    method: str = "newton"
+    working_gap_mm: float = 0.05
 
     def __post_init__(self):
+        if self.method not in METHODS:
+            raise ParameterError(f"method must be one of {', '.join(METHODS)}, got "
+                                 f"{self.method!r}")
+        if not self.working_gap_mm > 0.0:
+            raise ParameterError(f"working_gap_mm must be > 0 mm, got {self.working_gap_mm!r}")
         if self.linear_solver not in LINEAR_SOLVERS:
             raise ParameterError(f"linear_solver must be one of {', '.join(LINEAR_SOLVERS)}, "
                                  f"got {self.linear_solver!r}")
@@ -111,13 +128,22 @@ class Timings:
     """Wall-clock seconds spent in the parts of the Newton iterations.
 
     ``assembly`` includes ``contact_search`` (the contacts' pairing, gaps and
-    linearisation); ``factorisation`` includes the triangular solves.
+    linearisation); ``factorisation`` includes the triangular solves (and so
+    ``condensation``, the flexibility's columns of the condensed method);
+    ``contact_problem``: the condensed method's small dense contact problems.
     """
 
     assembly: float = 0.0
     contact_search: float = 0.0
     factorisation: float = 0.0
+    condensation: float = 0.0
+    contact_problem: float = 0.0
+    #: linear updates: Newton iterations (the damped iteration: every trial and
+    #: active-set pass), condensed: outer iterations
     iterations: int = 0
+    #: sparse LU factorisations, and right-hand sides solved with them
+    factorisations: int = 0
+    solves: int = 0
     total: float = 0.0
     #: load steps (or cutbacks) in which a cycling contact pairing was held
     held_pairings: int = 0
@@ -310,6 +336,22 @@ def _residual_norms(residual, external, fixed, free) -> tuple[float, float]:
     return scale, float(np.linalg.norm(residual[free]))
 
 
+def _watch_pairing(states, held, seen, previous, timings, iteration):
+    """The cycle rule of the module docstring: count the visits of each pairing (``seen``,
+    after a change from ``previous``) and hold the pairing of ``states`` at its
+    :data:`_CYCLE_VISITS` + 1-th visit. Returns (held, previous)."""
+    if held is not None:
+        return held, previous
+    key = _pairing_key(states)
+    if key != previous:
+        seen[key] = seen.get(key, 0) + 1
+        if seen[key] > _CYCLE_VISITS:
+            held = [state.pairing for state in states]
+            timings.held_pairings += 1
+            log.debug("iteration %d: the contact pairing cycles; held", iteration)
+    return held, key
+
+
 def _newton(model, u, fixed, free, values, external, options, timings):
     """Newton iterations at one load; returns (u, reactions, iterations, residual, states)."""
     u = u.copy()
@@ -319,15 +361,7 @@ def _newton(model, u, fixed, free, values, external, options, timings):
     for iteration in range(1, options.max_iterations + 1):
         force, stiffness, states = _evaluate(model, u, timings, held)
         start = time.perf_counter()
-        if held is None:
-            key = _pairing_key(states)
-            if key != previous:
-                seen[key] = seen.get(key, 0) + 1
-                if seen[key] > _CYCLE_VISITS:
-                    held = [state.pairing for state in states]
-                    timings.held_pairings += 1
-                    log.debug("iteration %d: the contact pairing cycles; held", iteration)
-            previous = key
+        held, previous = _watch_pairing(states, held, seen, previous, timings, iteration)
         for state in states:
             force = force + state.residual()
             stiffness = stiffness + state.tangent()
@@ -349,6 +383,8 @@ def _newton(model, u, fixed, free, values, external, options, timings):
         u[free] -= lu.solve(residual[free])
         timings.factorisation += time.perf_counter() - start
         timings.iterations += 1
+        timings.factorisations += 1
+        timings.solves += 1
     return None, None, options.max_iterations, residual_norm, None
 
 
@@ -414,6 +450,8 @@ def _update(stiffness, states, elastic_residual, free, lam, options, timings):
             du = None
         timings.factorisation += time.perf_counter() - start
         timings.iterations += 1
+        timings.factorisations += 1
+        timings.solves += 1
         if du is None or not np.all(np.isfinite(du)):
             return None, passes
         step = np.zeros(len(rhs))
@@ -504,6 +542,66 @@ def _levenberg_marquardt(model, u, fixed, free, values, external, options, timin
                 break
 
 
+def _condensed(model, u, fixed, free, values, external, options, timings, condensation):
+    """Outer iterations at one load of the condensed method (:mod:`multiscale.fem._condensed`):
+    each solves the contact problem of the gaps linearised at the iterate exactly, with
+    the one factorisation of ``condensation``. The exact gaps, the pairing rules and
+    the criterion are :func:`_newton`'s. Returns as :func:`_newton`."""
+    u = u.copy()
+    u[fixed] = values
+    drive = external[free] - condensation.coupling @ values
+    base = condensation.solve(drive)  # the bodies without contacts, floating ones pinned
+    drive_modes = condensation.modes.T @ drive
+    residual_norm = np.inf
+    held, seen, previous = None, {}, None
+    for iteration in range(1, options.max_iterations + 1):
+        force, _, states = _evaluate(model, u, timings, held)
+        start = time.perf_counter()
+        held, previous = _watch_pairing(states, held, seen, previous, timings, iteration)
+        residual = force + _contact_forces(states) - external
+        scale, residual_norm = _residual_norms(residual, external, fixed, free)
+        if not states:
+            jacobian = sp.csr_matrix((0, model.n_dofs))
+        else:
+            jacobian = sp.vstack([s.jacobian for s in states], format="csr")
+        gap = np.concatenate([s.gap for s in states]) if states else np.zeros(0)
+        timings.assembly += time.perf_counter() - start
+        if not np.isfinite(residual_norm):
+            return None, None, iteration, residual_norm, None
+        if residual_norm <= options.rtol * scale:
+            if held is None or model.pairings_hold(u, held):
+                return u, force, iteration - 1, residual_norm, states
+            log.debug("iteration %d: the held pairing no longer holds; released", iteration)
+            held, seen, previous = None, {}, None
+        start = time.perf_counter()
+        forces = condensation.forces(len(gap))
+        work = (gap < options.working_gap_mm) | (forces > 0.0)
+        rows = jacobian[work][:, free].tocsr()
+        q = gap[work] + rows @ (base - u[free])
+        used = np.unique(rows.indices)
+        rows_used = rows[:, used]
+        flexibility = condensation.flexibility(used)
+        delassus = np.asarray((rows_used @ (rows_used @ flexibility).T).T)
+        delassus = 0.5 * (delassus + delassus.T)
+        modes = np.asarray((rows @ condensation.modes).todense())
+        stiffness = np.concatenate([s.stiffness for s in states])[work]
+        solved = contact_problem(delassus, stiffness, q, modes, drive_modes,
+                                 condensation.alpha, gap[work] < 0.0)
+        timings.contact_problem += time.perf_counter() - start
+        if solved is None:
+            return None, None, iteration, residual_norm, None
+        mu, alpha, passes = solved
+        log.debug("iteration %d: residual %.3e N, %d of %d slave nodes in the problem, "
+                  "%d closed, %d passes", iteration, residual_norm, int(work.sum()),
+                  len(gap), int((mu > 0).sum()), passes)
+        condensation.alpha = alpha
+        condensation.mu = np.zeros(len(gap))
+        condensation.mu[work] = mu
+        u[free] = condensation.solve(drive + rows.T @ mu) + condensation.modes @ alpha
+        timings.iterations += 1
+    return None, None, options.max_iterations, residual_norm, None
+
+
 def solve(model: Model, loads, fixed_dofs, prescribed, external,
           options: NewtonOptions | None = None, progress: bool = False,
           timings: Timings | None = None, initial: np.ndarray | None = None,
@@ -545,6 +643,11 @@ def solve(model: Model, loads, fixed_dofs, prescribed, external,
     u = np.zeros(model.n_dofs) if initial is None else np.array(initial, dtype=float)
     previous = float(start_load)
     results = []
+    iterate = _levenberg_marquardt if options.damping > 0.0 else _newton
+    if options.method == "condensed":
+        condensation = Condensation(model, fixed, free,
+                                    lambda matrix: _factorise(matrix, options), timings)
+        iterate = partial(_condensed, condensation=condensation)
     steps = list(enumerate(loads, start=1))
     if progress:
         from tqdm import tqdm
@@ -555,7 +658,6 @@ def solve(model: Model, loads, fixed_dofs, prescribed, external,
         cutbacks = 0
         while targets:
             target = targets[-1]
-            iterate = _levenberg_marquardt if options.damping > 0.0 else _newton
             trial, reactions, its, residual, states = iterate(
                 model, u, fixed, free, prescribed(target), external(target), options, timings)
             iterations += its

@@ -1,0 +1,244 @@
+r"""Contact condensed onto the contact nodes: one factorisation per ramp (issue 14).
+
+With linear elasticity the bodies' stiffness K does not change along a ramp; only the
+contacts are nonlinear. At an iterate :math:`u_k` the gaps are linearised as in every
+Newton iteration, :math:`\hat g(u) = g(u_k) + G_k (u - u_k)` (the pairing and the
+normals of :math:`u_k`), and the contact problem of that linearisation,
+
+.. math:: \min_u\ \tfrac12 u^T K u - f^T u + \sum_i \tfrac12 k_i \langle -\hat g_i(u)\rangle^2,
+
+is solved exactly in the contact forces :math:`\mu` and the rigid translations
+:math:`\alpha` of the bodies that only contacts hold (the disks),
+
+.. math:: u = \tilde K^{-1}(f + G^T\mu) + R\,\alpha, \qquad R^T (f + G^T \mu) = 0,
+
+where :math:`\tilde K` is K with each floating body pinned at one node (any solution
+of :math:`K u = b` for :math:`R^T b = 0`), R the bodies' rigid modes. The gaps are then
+:math:`\hat g = q + W\mu + B\alpha` with the Delassus operator
+:math:`W = G \tilde K^{-1} G^T` and :math:`B = G R`: a small dense problem (the slave
+nodes near contact), solved by a semismooth Newton (primal-dual active set) iteration
+with a line search on the energy, finite and exact. :math:`W` comes from the
+flexibility :math:`\tilde K^{-1}` on the contact nodes' dofs, computed column by column
+from the one factorisation as the pairings need them, so a new pairing or new normals
+cost no factorisation. The outer iteration re-evaluates the exact gaps, pairings and
+residual at :math:`u_{k+1}` (the criterion and the pairing rules of
+:func:`multiscale.fem.solver._newton`); its fixed point solves the same discrete
+problem, :math:`r(u) = 0`.
+
+Slave nodes whose gap exceeds ``working_gap_mm`` are left out of the small problem
+(their force is zero); one that closes all the same enters at the next iteration, and
+the criterion is on the full residual.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+
+import numpy as np
+import scipy.linalg as la
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+
+from multiscale.errors import ParameterError
+
+log = logging.getLogger(__name__)
+
+#: Columns of the flexibility computed per batch of triangular solves.
+_BATCH = 128
+#: A rigid rotation whose force K v is below this (relative to the diagonal) is a mode.
+_NULL_TOL = 1e-9
+#: Most iterations of the small problem, and Armijo's constant.
+_LCP_ITERATIONS, _ARMIJO = 100, 1e-4
+
+
+def rigid_modes(model, fixed):
+    """The floating bodies' rigid modes and an anchor for each.
+
+    A connected part of the mesh with no prescribed dof is floating: its translations
+    (and its rotation, unless the stiffness holds it, as the disks' rotation
+    constraint does) are modes of K. Returns ``(modes (n_dofs, r) sparse, anchors (r,)
+    dofs)``, the anchors chosen so that ``modes[anchors]`` is invertible.
+    """
+    mesh = model.mesh
+    t = mesh.t
+    rows = np.concatenate([t[0], t[1], t[2]])
+    columns = np.concatenate([t[1], t[2], t[0]])
+    graph = sp.coo_matrix((np.ones(len(rows)), (rows, columns)),
+                          shape=(mesh.nvertices, mesh.nvertices))
+    n_parts, label = connected_components(graph, directed=False)
+    held = np.zeros(model.n_dofs, dtype=bool)
+    held[fixed] = True
+    nodal_held = held[model.nodal_dofs].any(axis=0)
+    scale = np.abs(model._linear.diagonal()).max()
+    vectors, anchors = [], []
+    for part in range(n_parts):
+        nodes = np.flatnonzero(label == part)
+        if nodal_held[nodes].any():
+            continue
+        x = model.points[nodes]
+        centre = x.mean(axis=0)
+        a = nodes[np.argmin(np.linalg.norm(x - centre, axis=1))]
+        for c in (0, 1):
+            v = np.zeros(model.n_dofs)
+            v[model.nodal_dofs[c, nodes]] = 1.0
+            vectors.append(v)
+            anchors.append(model.nodal_dofs[c, a])
+        v = np.zeros(model.n_dofs)
+        v[model.nodal_dofs[0, nodes]] = -(x[:, 1] - centre[1])
+        v[model.nodal_dofs[1, nodes]] = x[:, 0] - centre[0]
+        if np.linalg.norm(model._linear @ v) <= _NULL_TOL * scale * np.linalg.norm(v):
+            b = int(np.argmax(np.abs(x[:, 1] - model.points[a, 1])))
+            vectors.append(v)
+            anchors.append(model.nodal_dofs[0, nodes[b]])
+    if not vectors:
+        return sp.csr_matrix((model.n_dofs, 0)), np.zeros(0, dtype=int)
+    return sp.csr_matrix(np.column_stack(vectors)), np.array(anchors)
+
+
+class Condensation:
+    """K's one factorisation for a set of prescribed dofs, the floating bodies' modes and
+    the flexibility columns on the contact nodes (computed as needed).
+
+    Parameters
+    ----------
+    model : multiscale.fem.solver.Model
+        Linear parts only, no extra unknowns.
+    fixed, free : (k,), (n_free,) int dofs
+    factorise : callable matrix -> LU (``solver._factorise`` with the options bound)
+    timings : Timings
+    """
+
+    def __init__(self, model, fixed, free, factorise, timings):
+        if model.nonlinear or model.n_dofs != model.n_u:
+            raise ParameterError("the condensed contact solver needs linear parts and no "
+                                 "extra unknowns (rigid plates); use method='newton'")
+        self.model, self.fixed, self.free = model, fixed, free
+        self.timings = timings
+        modes, anchors = rigid_modes(model, fixed)
+        position = np.full(model.n_dofs, -1)
+        position[free] = np.arange(len(free))
+        self.modes = modes[free].tocsc()  # (n_free, r)
+        stiffness = model._linear[free][:, free].tocsc()
+        self.coupling = model._linear[free][:, fixed].tocsc()
+        scale = np.abs(stiffness.diagonal()).mean()
+        pin = sp.csc_matrix((np.full(len(anchors), scale), (position[anchors],
+                                                               position[anchors])),
+                            shape=stiffness.shape)
+        start = time.perf_counter()
+        try:
+            self.lu = factorise(stiffness + pin)
+        except RuntimeError as exc:
+            raise ParameterError("the bodies' stiffness with the floating bodies pinned is "
+                                 "singular: a body is neither held nor floating free "
+                                 f"({exc})") from exc
+        timings.factorisation += time.perf_counter() - start
+        timings.factorisations += 1
+        log.debug("condensation: %d free dofs, %d rigid modes", len(free), len(anchors))
+        # the contact nodes' free dofs: the rows kept of every flexibility column
+        nodes = np.unique(np.concatenate(
+            [np.concatenate([c.nodes, np.unique(c.master)]) for c in model.contacts]))
+        interface = position[model.node_dofs(nodes)]
+        self.interface = np.sort(interface[interface >= 0])
+        self.row_of = np.full(len(free), -1)
+        self.row_of[self.interface] = np.arange(len(self.interface))
+        self.column_of = np.full(len(free), -1)
+        self.columns = np.zeros((len(self.interface), 0))
+        self._count = 0
+        #: the last iteration's amplitudes of the rigid modes and contact forces (the
+        #: next one's start)
+        self.alpha = np.zeros(len(anchors))
+        self.mu = np.zeros(0)
+
+    def forces(self, n: int) -> np.ndarray:
+        """The last contact forces (n,) (zero before the first iteration)."""
+        return self.mu if len(self.mu) == n else np.zeros(n)
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """K~^{-1} rhs on the free dofs."""
+        start = time.perf_counter()
+        out = self.lu.solve(rhs)
+        self.timings.factorisation += time.perf_counter() - start
+        self.timings.solves += 1 if rhs.ndim == 1 else rhs.shape[1]
+        return out
+
+    def flexibility(self, dofs: np.ndarray) -> np.ndarray:
+        """K~^{-1}[dofs, dofs] (free-dof indices, all of the interface), dense."""
+        missing = dofs[self.column_of[dofs] < 0]
+        if len(missing):
+            start = time.perf_counter()
+            need = self._count + len(missing)
+            if need > self.columns.shape[1]:
+                grown = np.zeros((len(self.interface), max(need, 2 * self.columns.shape[1])))
+                grown[:, : self._count] = self.columns[:, : self._count]
+                self.columns = grown
+            for first in range(0, len(missing), _BATCH):
+                batch = missing[first: first + _BATCH]
+                unit = np.zeros((len(self.free), len(batch)))
+                unit[batch, np.arange(len(batch))] = 1.0
+                block = self.solve(unit)[self.interface]
+                self.columns[:, self._count: self._count + len(batch)] = block
+                self.column_of[batch] = np.arange(self._count, self._count + len(batch))
+                self._count += len(batch)
+            self.timings.condensation += time.perf_counter() - start
+        return self.columns[self.row_of[dofs]][:, self.column_of[dofs]]
+
+
+def _kkt(w, compliance, q, b, e, active, alpha_ref):
+    r"""The minimiser of the quadratic piece with the nodes ``active`` closed:
+    :math:`(W_{AA} + C_A)\mu_A + B_A\alpha = -q_A`, :math:`B_A^T\mu_A = -e`, the other
+    forces zero; a rigid mode that no closed node holds keeps ``alpha_ref``."""
+    mu = np.zeros(len(q))
+    if not active.any():
+        return mu, alpha_ref.copy()
+    h = w[np.ix_(active, active)] + np.diag(compliance[active])
+    factor = la.cho_factor(h)
+    hq = la.cho_solve(factor, q[active])
+    hb = la.cho_solve(factor, b[active])
+    s = b[active].T @ hb
+    rhs = e - b[active].T @ hq - s @ alpha_ref
+    alpha = alpha_ref + np.linalg.pinv(s, rcond=1e-10, hermitian=True) @ rhs
+    mu[active] = -(hq + hb @ alpha)
+    return mu, alpha
+
+
+def _energy(w, k, q, b, e, mu, alpha):
+    r"""The energy of the linearised problem, constants apart, on the equilibrated
+    states: :math:`\tfrac12\mu^TW\mu + \sum\tfrac12 k\langle-\hat g\rangle^2 - e^T\alpha`;
+    and the gap."""
+    gap = q + w @ mu + b @ alpha
+    closed = np.minimum(gap, 0.0)
+    return 0.5 * mu @ (w @ mu) + 0.5 * k @ closed ** 2 - e @ alpha, gap
+
+
+def contact_problem(w, k, q, b, e, alpha_ref, active):
+    r"""The forces :math:`\mu \ge 0` and modes' amplitudes :math:`\alpha` of the
+    linearised contact problem (module docstring): semismooth Newton on
+    :math:`\mu = k\langle -(q + W\mu + B\alpha)\rangle` with the equilibrium of every
+    floating body, from the closed set ``active``; each step the minimiser of the
+    quadratic piece of the current closed set, shortened (Armijo) if the energy does not
+    fall. Returns (mu, alpha, iterations) or None if it does not settle."""
+    compliance = 1.0 / k
+    mu, alpha = _kkt(w, compliance, q, b, e, active, alpha_ref)
+    value, gap = _energy(w, k, q, b, e, mu, alpha)
+    full = True  # the iterate is the minimiser of the piece ``active``
+    for iteration in range(1, _LCP_ITERATIONS + 1):
+        closed = gap < 0.0
+        if full and np.array_equal(closed, active):
+            return mu, alpha, iteration
+        active = closed
+        target_mu, target_alpha = _kkt(w, compliance, q, b, e, active, alpha)
+        d_mu, d_alpha = target_mu - mu, target_alpha - alpha
+        force = k * np.maximum(-gap, 0.0)
+        slope = d_mu @ (w @ (mu - force)) - d_alpha @ (b.T @ force + e)
+        step, full = 1.0, True
+        while True:
+            t_value, t_gap = _energy(w, k, q, b, e, mu + step * d_mu, alpha + step * d_alpha)
+            if t_value <= value + _ARMIJO * step * min(slope, 0.0) or step < 1e-12:
+                break
+            step, full = 0.5 * step, False
+        mu, alpha = mu + step * d_mu, alpha + step * d_alpha
+        value, gap = t_value, t_gap
+        if step < 1.0:
+            log.debug("  contact problem: step %.3g", step)
+    return None
