@@ -44,8 +44,9 @@ from multiscale.errors import ParameterError
 
 log = logging.getLogger(__name__)
 
-#: Columns of the flexibility computed per batch of triangular solves.
-_BATCH = 128
+#: Columns of the flexibility computed per batch of triangular solves (32-128 solve
+#: fastest per column, 1.4-3.5 times faster than one at a time).
+_BATCH = 64
 #: A rigid rotation whose force K v is below this (relative to the diagonal) is a mode.
 _NULL_TOL = 1e-9
 #: Most iterations of the small problem, and Armijo's constant.
@@ -53,47 +54,68 @@ _LCP_ITERATIONS, _ARMIJO = 100, 1e-4
 
 
 def rigid_modes(model, fixed):
-    """The floating bodies' rigid modes and an anchor for each.
+    """The floating bodies' rigid modes and an anchor dof for each.
 
-    A connected part of the mesh with no prescribed dof is floating: its translations
-    (and its rotation, unless the stiffness holds it, as the disks' rotation
-    constraint does) are modes of K. Returns ``(modes (n_dofs, r) sparse, anchors (r,)
-    dofs)``, the anchors chosen so that ``modes[anchors]`` is invertible.
+    A rigid translation or rotation of a connected part of the mesh that moves no
+    prescribed dof and that K does not resist (the disks' rotation constraint resists
+    their rotation) is a mode; so is an extra unknown (a rigid plate) without stiffness.
+    Returns ``(modes (n_dofs, r) sparse, anchors (r,) dofs)``, the anchors chosen so
+    that ``modes[anchors]`` is invertible.
     """
     mesh = model.mesh
     t = mesh.t
-    rows = np.concatenate([t[0], t[1], t[2]])
-    columns = np.concatenate([t[1], t[2], t[0]])
-    graph = sp.coo_matrix((np.ones(len(rows)), (rows, columns)),
+    graph = sp.coo_matrix((np.ones(3 * t.shape[1]), (t.ravel(), np.roll(t, 1, axis=0).ravel())),
                           shape=(mesh.nvertices, mesh.nvertices))
     n_parts, label = connected_components(graph, directed=False)
     held = np.zeros(model.n_dofs, dtype=bool)
     held[fixed] = True
-    nodal_held = held[model.nodal_dofs].any(axis=0)
-    scale = np.abs(model._linear.diagonal()).max()
+    stiffness = model._linear
+    scale = np.abs(stiffness.diagonal()).max()
     vectors, anchors = [], []
     for part in range(n_parts):
         nodes = np.flatnonzero(label == part)
-        if nodal_held[nodes].any():
-            continue
         x = model.points[nodes]
         centre = x.mean(axis=0)
-        a = nodes[np.argmin(np.linalg.norm(x - centre, axis=1))]
+        dofs = model.nodal_dofs[:, nodes]
+        order = np.argsort(np.linalg.norm(x - centre, axis=1))
+        candidates = []
         for c in (0, 1):
             v = np.zeros(model.n_dofs)
-            v[model.nodal_dofs[c, nodes]] = 1.0
-            vectors.append(v)
-            anchors.append(model.nodal_dofs[c, a])
+            v[dofs[c]] = 1.0
+            candidates.append((v, dofs[c, order]))  # anchor: the free dof nearest the centre
         v = np.zeros(model.n_dofs)
-        v[model.nodal_dofs[0, nodes]] = -(x[:, 1] - centre[1])
-        v[model.nodal_dofs[1, nodes]] = x[:, 0] - centre[0]
-        if np.linalg.norm(model._linear @ v) <= _NULL_TOL * scale * np.linalg.norm(v):
-            b = int(np.argmax(np.abs(x[:, 1] - model.points[a, 1])))
+        v[dofs[0]] = -(x[:, 1] - centre[1])
+        v[dofs[1]] = x[:, 0] - centre[0]
+        candidates.append((v, dofs[0, np.argsort(-np.abs(x[:, 1] - x[order[0], 1]))]))
+        for v, ranked in candidates:
+            if held[v != 0.0].any() or np.linalg.norm(stiffness @ v) > (
+                    _NULL_TOL * scale * np.linalg.norm(v)):
+                continue
             vectors.append(v)
-            anchors.append(model.nodal_dofs[0, nodes[b]])
+            anchors.append(ranked[~held[ranked]][0])
+    for dof in range(model.n_u, model.n_dofs):  # extra unknowns
+        if not held[dof] and stiffness[:, dof].count_nonzero() == 0:
+            v = np.zeros(model.n_dofs)
+            v[dof] = 1.0
+            vectors.append(v)
+            anchors.append(dof)
     if not vectors:
         return sp.csr_matrix((model.n_dofs, 0)), np.zeros(0, dtype=int)
     return sp.csr_matrix(np.column_stack(vectors)), np.array(anchors)
+
+
+def _contact_dofs(model) -> np.ndarray:
+    """Every dof a contact's gaps may depend on: its slave nodes', its master nodes' (node
+    to segment) and its plate's (node to plate)."""
+    out = []
+    for contact in model.contacts:
+        nodes = [contact.nodes]
+        if hasattr(contact, "master"):
+            nodes.append(np.unique(contact.master))
+        out.append(model.node_dofs(np.concatenate(nodes)))
+        if hasattr(contact, "plate_dof"):
+            out.append([contact.plate_dof])
+    return np.unique(np.concatenate(out)) if out else np.zeros(0, dtype=int)
 
 
 class Condensation:
@@ -103,16 +125,16 @@ class Condensation:
     Parameters
     ----------
     model : multiscale.fem.solver.Model
-        Linear parts only, no extra unknowns.
+        Linear parts only.
     fixed, free : (k,), (n_free,) int dofs
     factorise : callable matrix -> LU (``solver._factorise`` with the options bound)
     timings : Timings
     """
 
     def __init__(self, model, fixed, free, factorise, timings):
-        if model.nonlinear or model.n_dofs != model.n_u:
-            raise ParameterError("the condensed contact solver needs linear parts and no "
-                                 "extra unknowns (rigid plates); use method='newton'")
+        if model.nonlinear:
+            raise ParameterError("the condensed contact solver needs linear parts (the "
+                                 "bodies' stiffness constant); use method='newton'")
         self.model, self.fixed, self.free = model, fixed, free
         self.timings = timings
         modes, anchors = rigid_modes(model, fixed)
@@ -136,28 +158,32 @@ class Condensation:
         timings.factorisations += 1
         log.debug("condensation: %d free dofs, %d rigid modes", len(free), len(anchors))
         # the contact nodes' free dofs: the rows kept of every flexibility column
-        nodes = np.unique(np.concatenate(
-            [np.concatenate([c.nodes, np.unique(c.master)]) for c in model.contacts]))
-        interface = position[model.node_dofs(nodes)]
+        interface = position[_contact_dofs(model)]
         self.interface = np.sort(interface[interface >= 0])
         self.row_of = np.full(len(free), -1)
         self.row_of[self.interface] = np.arange(len(self.interface))
         self.column_of = np.full(len(free), -1)
         self.columns = np.zeros((len(self.interface), 0))
         self._count = 0
-        #: the last iteration's amplitudes of the rigid modes and contact forces (the
-        #: next one's start)
-        self.alpha = np.zeros(len(anchors))
-        self.mu = np.zeros(0)
+        self.anchors = anchors
+        self._at_anchors = np.linalg.inv(modes[anchors].toarray()) if len(anchors) else None
 
-    def forces(self, n: int) -> np.ndarray:
-        """The last contact forces (n,) (zero before the first iteration)."""
-        return self.mu if len(self.mu) == n else np.zeros(n)
+    def amplitudes(self, u: np.ndarray) -> np.ndarray:
+        """The rigid modes' amplitudes of a state ``u`` (n_dofs,) written as
+        K~^{-1} b + R alpha (the first part is zero at the anchors)."""
+        if self._at_anchors is None:
+            return np.zeros(0)
+        return self._at_anchors @ u[self.anchors]
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
-        """K~^{-1} rhs on the free dofs."""
+        """K~^{-1} rhs on the free dofs (one BLAS thread: SuperLU's solves of many
+        right-hand sides call BLAS, and two threads on two busy cores were 5-20 times
+        slower than one)."""
+        from threadpoolctl import threadpool_limits
+
         start = time.perf_counter()
-        out = self.lu.solve(rhs)
+        with threadpool_limits(limits=1, user_api="blas"):
+            out = self.lu.solve(rhs)
         self.timings.factorisation += time.perf_counter() - start
         self.timings.solves += 1 if rhs.ndim == 1 else rhs.shape[1]
         return out
@@ -187,19 +213,47 @@ class Condensation:
 def _kkt(w, compliance, q, b, e, active, alpha_ref):
     r"""The minimiser of the quadratic piece with the nodes ``active`` closed:
     :math:`(W_{AA} + C_A)\mu_A + B_A\alpha = -q_A`, :math:`B_A^T\mu_A = -e`, the other
-    forces zero; a rigid mode that no closed node holds keeps ``alpha_ref``."""
+    forces zero; a rigid mode that no closed node holds keeps ``alpha_ref``.
+
+    Returns ``(mu, alpha, None)``, or ``(None, None, d)`` if a load drives modes that no
+    closed node holds (the piece has no minimum): d, the modes' motion under it."""
     mu = np.zeros(len(q))
-    if not active.any():
-        return mu, alpha_ref.copy()
-    h = w[np.ix_(active, active)] + np.diag(compliance[active])
-    factor = la.cho_factor(h)
-    hq = la.cho_solve(factor, q[active])
-    hb = la.cho_solve(factor, b[active])
-    s = b[active].T @ hb
+    if active.any():
+        h = w[np.ix_(active, active)] + np.diag(compliance[active])
+        factor = la.cho_factor(h)
+        hq = la.cho_solve(factor, q[active])
+        hb = la.cho_solve(factor, b[active])
+        s = b[active].T @ hb
+    else:
+        hq, hb, s = np.zeros(0), np.zeros((0, len(e))), np.zeros((len(e), len(e)))
+    values, vectors = np.linalg.eigh(s)
+    free = vectors[:, values <= 1e-10 * max(values.max(initial=0.0), 1e-300)]
+    drive = free @ (free.T @ e)
+    if np.linalg.norm(drive) > 1e-9 * max(np.linalg.norm(e), 1e-300):
+        return None, None, drive
     rhs = e - b[active].T @ hq - s @ alpha_ref
     alpha = alpha_ref + np.linalg.pinv(s, rcond=1e-10, hermitian=True) @ rhs
     mu[active] = -(hq + hb @ alpha)
-    return mu, alpha
+    return mu, alpha, None
+
+
+def _piece(w, compliance, q, b, e, active, alpha_ref, gap):
+    """:func:`_kkt` of ``active``, closed further, while a load drives modes that no closed
+    node holds, by the node their motion closes first (its current ``gap``); None if
+    none would."""
+    active = active.copy()
+    for _ in range(len(q) + 1):
+        mu, alpha, drive = _kkt(w, compliance, q, b, e, active, alpha_ref)
+        if drive is None:
+            return active, mu, alpha
+        closing = b @ drive
+        closing = ~active & (closing < 0.0)
+        if not closing.any():
+            return None
+        ratio = np.where(closing, np.maximum(gap, 0.0) / np.maximum(-(b @ drive), 1e-300),
+                         np.inf)
+        active[int(np.argmin(ratio))] = True
+    return None
 
 
 def _energy(w, k, q, b, e, mu, alpha):
@@ -219,15 +273,20 @@ def contact_problem(w, k, q, b, e, alpha_ref, active):
     quadratic piece of the current closed set, shortened (Armijo) if the energy does not
     fall. Returns (mu, alpha, iterations) or None if it does not settle."""
     compliance = 1.0 / k
-    mu, alpha = _kkt(w, compliance, q, b, e, active, alpha_ref)
+    piece = _piece(w, compliance, q, b, e, active, alpha_ref, q + b @ alpha_ref)
+    if piece is None:
+        return None
+    active, mu, alpha = piece
     value, gap = _energy(w, k, q, b, e, mu, alpha)
     full = True  # the iterate is the minimiser of the piece ``active``
     for iteration in range(1, _LCP_ITERATIONS + 1):
         closed = gap < 0.0
         if full and np.array_equal(closed, active):
             return mu, alpha, iteration
-        active = closed
-        target_mu, target_alpha = _kkt(w, compliance, q, b, e, active, alpha)
+        piece = _piece(w, compliance, q, b, e, closed, alpha, gap)
+        if piece is None:
+            return None
+        active, target_mu, target_alpha = piece
         d_mu, d_alpha = target_mu - mu, target_alpha - alpha
         force = k * np.maximum(-gap, 0.0)
         slope = d_mu @ (w @ (mu - force)) - d_alpha @ (b.T @ force + e)

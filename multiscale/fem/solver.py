@@ -574,19 +574,20 @@ def _condensed(model, u, fixed, free, values, external, options, timings, conden
             log.debug("iteration %d: the held pairing no longer holds; released", iteration)
             held, seen, previous = None, {}, None
         start = time.perf_counter()
-        forces = condensation.forces(len(gap))
-        work = (gap < options.working_gap_mm) | (forces > 0.0)
+        work = gap < options.working_gap_mm
         rows = jacobian[work][:, free].tocsr()
         q = gap[work] + rows @ (base - u[free])
         used = np.unique(rows.indices)
         rows_used = rows[:, used]
+        columns = timings.condensation
         flexibility = condensation.flexibility(used)
+        start += timings.condensation - columns  # counted apart
         delassus = np.asarray((rows_used @ (rows_used @ flexibility).T).T)
         delassus = 0.5 * (delassus + delassus.T)
         modes = np.asarray((rows @ condensation.modes).todense())
         stiffness = np.concatenate([s.stiffness for s in states])[work]
         solved = contact_problem(delassus, stiffness, q, modes, drive_modes,
-                                 condensation.alpha, gap[work] < 0.0)
+                                 condensation.amplitudes(u), gap[work] < 0.0)
         timings.contact_problem += time.perf_counter() - start
         if solved is None:
             return None, None, iteration, residual_norm, None
@@ -594,9 +595,6 @@ def _condensed(model, u, fixed, free, values, external, options, timings, conden
         log.debug("iteration %d: residual %.3e N, %d of %d slave nodes in the problem, "
                   "%d closed, %d passes", iteration, residual_norm, int(work.sum()),
                   len(gap), int((mu > 0).sum()), passes)
-        condensation.alpha = alpha
-        condensation.mu = np.zeros(len(gap))
-        condensation.mu[work] = mu
         u[free] = condensation.solve(drive + rows.T @ mu) + condensation.modes @ alpha
         timings.iterations += 1
     return None, None, options.max_iterations, residual_norm, None
@@ -642,6 +640,7 @@ def solve(model: Model, loads, fixed_dofs, prescribed, external,
     start = time.perf_counter()
     u = np.zeros(model.n_dofs) if initial is None else np.array(initial, dtype=float)
     previous = float(start_load)
+    before = None  # the converged (load, u) before ``previous``
     results = []
     iterate = _levenberg_marquardt if options.damping > 0.0 else _newton
     if options.method == "condensed":
@@ -658,8 +657,13 @@ def solve(model: Model, loads, fixed_dofs, prescribed, external,
         cutbacks = 0
         while targets:
             target = targets[-1]
+            start_u = u
+            if options.method == "condensed" and before is not None and previous != before[0]:
+                # the condensed method starts from the line through the last two states
+                start_u = u + (target - previous) / (previous - before[0]) * (u - before[1])
             trial, reactions, its, residual, states = iterate(
-                model, u, fixed, free, prescribed(target), external(target), options, timings)
+                model, start_u, fixed, free, prescribed(target), external(target), options,
+                timings)
             iterations += its
             if trial is None:
                 cutbacks += 1
@@ -672,6 +676,7 @@ def solve(model: Model, loads, fixed_dofs, prescribed, external,
                 targets.append(0.5 * (previous + target))
                 log.debug("load step %d: cutback to %g", index, targets[-1])
                 continue
+            before = (previous, u)
             u, previous = trial, target
             targets.pop()
         log.debug("load step %d (load %g): %d iterations, residual %.2e", index, load,
