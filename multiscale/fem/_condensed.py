@@ -122,6 +122,10 @@ class Condensation:
     """K's one factorisation for a set of prescribed dofs, the floating bodies' modes and
     the flexibility columns on the contact nodes (computed as needed).
 
+    K (floating bodies pinned) is block diagonal, one block per body (the contacts are
+    the only coupling): each body is factorised on its own, and a flexibility column is
+    a solve with its body's factors only (a disk's: a few thousand unknowns).
+
     Parameters
     ----------
     model : multiscale.fem.solver.Model
@@ -147,16 +151,24 @@ class Condensation:
         pin = sp.csc_matrix((np.full(len(anchors), scale), (position[anchors],
                                                                position[anchors])),
                             shape=stiffness.shape)
+        pinned = (stiffness + pin).tocsc()
+        n_blocks, self.block_of = connected_components(pinned, directed=False)
+        self.blocks = [np.flatnonzero(self.block_of == b) for b in range(n_blocks)]
+        self.local = np.zeros(len(free), dtype=int)
         start = time.perf_counter()
-        try:
-            self.lu = factorise(stiffness + pin)
-        except RuntimeError as exc:
-            raise ParameterError("the bodies' stiffness with the floating bodies pinned is "
-                                 "singular: a body is neither held nor floating free "
-                                 f"({exc})") from exc
+        self.lus = []
+        for block in self.blocks:
+            self.local[block] = np.arange(len(block))
+            try:
+                self.lus.append(factorise(pinned[block][:, block]))
+            except RuntimeError as exc:
+                raise ParameterError("the bodies' stiffness with the floating bodies pinned "
+                                     "is singular: a body is neither held nor floating free "
+                                     f"({exc})") from exc
+            timings.factorisations += 1
         timings.factorisation += time.perf_counter() - start
-        timings.factorisations += 1
-        log.debug("condensation: %d free dofs, %d rigid modes", len(free), len(anchors))
+        log.debug("condensation: %d free dofs in %d bodies, %d rigid modes", len(free),
+                  n_blocks, len(anchors))
         # the contact nodes' free dofs: the rows kept of every flexibility column
         interface = position[_contact_dofs(model)]
         self.interface = np.sort(interface[interface >= 0])
@@ -182,8 +194,10 @@ class Condensation:
         from threadpoolctl import threadpool_limits
 
         start = time.perf_counter()
+        out = np.empty_like(rhs)
         with threadpool_limits(limits=1, user_api="blas"):
-            out = self.lu.solve(rhs)
+            for block, lu in zip(self.blocks, self.lus, strict=True):
+                out[block] = lu.solve(rhs[block])
         self.timings.factorisation += time.perf_counter() - start
         self.timings.solves += 1 if rhs.ndim == 1 else rhs.shape[1]
         return out
@@ -198,15 +212,26 @@ class Condensation:
                 grown = np.zeros((len(self.interface), max(need, 2 * self.columns.shape[1])))
                 grown[:, : self._count] = self.columns[:, : self._count]
                 self.columns = grown
-            for first in range(0, len(missing), _BATCH):
-                batch = missing[first: first + _BATCH]
-                unit = np.zeros((len(self.free), len(batch)))
-                unit[batch, np.arange(len(batch))] = 1.0
-                block = self.solve(unit)[self.interface]
-                self.columns[:, self._count: self._count + len(batch)] = block
-                self.column_of[batch] = np.arange(self._count, self._count + len(batch))
-                self._count += len(batch)
-            self.timings.condensation += time.perf_counter() - start
+            from threadpoolctl import threadpool_limits
+
+            owner = self.block_of[self.interface]
+            for b in np.unique(self.block_of[missing]):
+                rows = np.flatnonzero(owner == b)  # the interface's rows in body b
+                todo = missing[self.block_of[missing] == b]
+                for first in range(0, len(todo), _BATCH):
+                    batch = todo[first: first + _BATCH]
+                    unit = np.zeros((len(self.blocks[b]), len(batch)))
+                    unit[self.local[batch], np.arange(len(batch))] = 1.0
+                    with threadpool_limits(limits=1, user_api="blas"):
+                        solved = self.lus[b].solve(unit)
+                    slots = np.arange(self._count, self._count + len(batch))
+                    self.columns[np.ix_(rows, slots)] = solved[self.local[self.interface[rows]]]
+                    self.column_of[batch] = slots
+                    self._count += len(batch)
+                    self.timings.solves += len(batch)
+            elapsed = time.perf_counter() - start
+            self.timings.condensation += elapsed
+            self.timings.factorisation += elapsed
         return self.columns[self.row_of[dofs]][:, self.column_of[dofs]]
 
 

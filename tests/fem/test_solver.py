@@ -80,9 +80,13 @@ def _answer(curve):
 
 
 def test_the_cell_ramp_factorises_the_stiffness_once(seven):
-    curve = pressure_ramp(seven, [0.005, 0.01, 0.02], keep_fields=False)
+    """K is factorised once per ramp, body by body (7 disks, and the walls in the 4
+    pieces between the held corner hubs), however many steps and iterations follow."""
     assert CELL_OPTIONS.method == "condensed"
-    assert curve.timings.factorisations == 1
+    one = pressure_ramp(seven, [0.005], keep_fields=False)
+    curve = pressure_ramp(seven, [0.005, 0.01, 0.02], keep_fields=False)
+    assert one.timings.factorisations == curve.timings.factorisations == 7 + 4
+    assert curve.timings.iterations > curve.timings.factorisations
     assert np.all(curve.newton_iterations >= 1) and curve.newton_iterations.max() <= 10
     # the flexibility's columns: at most two per dof of the contact nodes, no more
     contact_dofs = sum(2 * (len(c.nodes) + len(np.unique(c.master)))
