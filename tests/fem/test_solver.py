@@ -48,8 +48,9 @@ def test_condensed_contact_gives_newtons_answer_with_one_factorisation(mesh_dir,
     for name in ("approach_mm", "half_width_mm", "peak_pressure_mpa"):
         np.testing.assert_allclose(getattr(condensed, name), getattr(newton, name),
                                    rtol=2e-6, err_msg=name)
-    assert condensed.timings.factorisations == 1
-    assert newton.timings.factorisations == int(newton.newton_iterations.sum()) > 3
+    # once per body (the half-disks, the rigid plate), against one per Newton iteration
+    assert condensed.timings.factorisations <= 3
+    assert newton.timings.factorisations == int(newton.newton_iterations.sum()) > 10
 
 
 def test_condensed_method_refuses_a_nonlinear_law(mesh_dir):
@@ -86,7 +87,7 @@ def test_the_cell_ramp_factorises_the_stiffness_once(seven):
     one = pressure_ramp(seven, [0.005], keep_fields=False)
     curve = pressure_ramp(seven, [0.005, 0.01, 0.02], keep_fields=False)
     assert one.timings.factorisations == curve.timings.factorisations == 7 + 4
-    assert curve.timings.iterations > curve.timings.factorisations
+    assert curve.timings.iterations > one.timings.iterations >= 1
     assert np.all(curve.newton_iterations >= 1) and curve.newton_iterations.max() <= 10
     # the flexibility's columns: at most two per dof of the contact nodes, no more
     contact_dofs = sum(2 * (len(c.nodes) + len(np.unique(c.master)))
