@@ -232,7 +232,7 @@ class Condensation:
             elapsed = time.perf_counter() - start
             self.timings.condensation += elapsed
             self.timings.factorisation += elapsed
-        return self.columns[self.row_of[dofs]][:, self.column_of[dofs]]
+        return self.columns[np.ix_(self.row_of[dofs], self.column_of[dofs])]
 
 
 def _kkt(w, compliance, q, b, e, active, alpha_ref):

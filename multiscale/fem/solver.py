@@ -542,11 +542,23 @@ def _levenberg_marquardt(model, u, fixed, free, values, external, options, timin
                 break
 
 
-def _condensed(model, u, fixed, free, values, external, options, timings, condensation):
+def _condensed(*args, **kwargs):
     """Outer iterations at one load of the condensed method (:mod:`multiscale.fem._condensed`):
     each solves the contact problem of the gaps linearised at the iterate exactly, with
     the one factorisation of ``condensation``. The exact gaps, the pairing rules and
-    the criterion are :func:`_newton`'s. Returns as :func:`_newton`."""
+    the criterion are :func:`_newton`'s. Returns as :func:`_newton`.
+
+    One BLAS thread: the small dense problems (a few hundred unknowns) and SuperLU's
+    solves of many right-hand sides ran 2-20 times slower with two threads on the two
+    busy cores."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _condensed_iterations(*args, **kwargs)
+
+
+def _condensed_iterations(model, u, fixed, free, values, external, options, timings,
+                          condensation):
     u = u.copy()
     u[fixed] = values
     drive = external[free] - condensation.coupling @ values
