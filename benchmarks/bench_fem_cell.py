@@ -1,12 +1,17 @@
-"""Speed of the one-cell FEM (multiscale.fem.cell): mesh, model and the Newton matrix.
+"""Speed of the one-cell FEM (multiscale.fem.cell): mesh, model, the Newton matrix and
+the 20-step pressure ramp.
 
 For the 7-disk packing (studies/packings/N7 entry 0): the unknowns, the time to mesh
 and build the model, one assembly (elastic + contacts, the contact search apart) and
-one factorisation of the tangent with each of the SuperLU orderings of
-:data:`multiscale.fem.solver.LINEAR_SOLVERS`, and the time of the 20-step pressure
-ramp to 0.07 MPa (reported as not converged while Newton's method stalls on it).
+one factorisation of the whole tangent with each of the SuperLU orderings of
+:data:`multiscale.fem.solver.LINEAR_SOLVERS`; then the 20-step pressure ramp to 0.07
+MPa with the cell's condensed method (``--method damped``: the damped Newton iteration
+it replaced): iterations per step, factorisations, right-hand sides, the time split
+(assembly with the contact search, factorisation and solves with the flexibility
+columns, the small contact problems) and the peak memory (Python's traced allocations,
+numpy's included, and the process's maximum resident size).
 
-    OMP_NUM_THREADS=1 python benchmarks/bench_fem_cell.py [--coarse]
+    python benchmarks/bench_fem_cell.py [--coarse] [--method condensed|damped] [--no-ramp]
 """
 
 import argparse

@@ -18,11 +18,12 @@ The reference that the ring DEM's cell is checked against (DESIGN.md section 5):
   (:func:`_rotation_rows`, spring ``rotation_stiffness`` E h, in forces and tangent).
   It works only against a rotation the contacts do not drive: x100 on it changes the
   answer by < 1e-4 (tests/fem/test_cell.py).
-- **Iteration**: :data:`CELL_OPTIONS`, the damped Newton (Levenberg-Marquardt)
-  iteration on the total potential energy with the contacts' active set predicted by
-  each update (:func:`multiscale.fem.solver.solve`): the disks' free translations and
-  the gaps that open or close within an update are handled by the iteration, not by
-  springs, so the converged state is that of the undamped problem.
+- **Iteration**: :data:`CELL_OPTIONS`, the condensed contact method of
+  :func:`multiscale.fem.solver.solve` (:mod:`multiscale.fem._condensed`): the bodies'
+  stiffness factorised once per ramp, each iteration the contact problem of the
+  linearised gaps solved exactly on the contact nodes, the disks' free translations as
+  unknowns of that small problem; the criterion is on the full residual, so the
+  converged state is that of the penalty problem.
 - **Loads** (the cell's loads in the ring):
 
   * ``pressure``: a uniform pressure P (MPa) on the outer face of the outer wall
@@ -634,9 +635,11 @@ def _ramp(cell: CellModel, kind, pressures, shears, options, progress, keep_fiel
         fields=_frames(model, results, steps) if keep_fields else None)
 
 
-#: The cell's Newton options: the damped (Levenberg-Marquardt) iteration of
-#: :func:`multiscale.fem.solver.solve` on the total potential energy, a gap changing by
-#: at most 0.5 mm per update; ``max_iterations`` counts factorisations.
+#: The cell's Newton options: the condensed contact method of
+#: :func:`multiscale.fem.solver.solve` (one factorisation of the bodies per ramp;
+#: ``max_iterations`` counts its outer iterations, 3-10 a step on the N7 cell). The
+#: damped Newton iteration it replaced, for comparison:
+#: ``NewtonOptions(damping=1e-8, max_iterations=150, max_gap_change_mm=0.5)``.
 CELL_OPTIONS = NewtonOptions(method="condensed", max_iterations=40)
 
 #: The penalty's scale in the stages of the first load step (continuation).
@@ -644,7 +647,8 @@ _STAGES = (1e-4, 1e-3, 1e-2, 1e-1, 1.0)
 
 
 def _first_step(cell, fixed, prescribed, external, options, timings):
-    """The first load step by continuation in the penalty.
+    """The first load step by continuation in the penalty (plain Newton only: the damped
+    and the condensed iterations start from rest).
 
     The disks start stress-free at zero gap (a jammed packing touches to ~1e-6 mm), held
     by nothing but contacts that carry no force yet: the first Newton update sees no
