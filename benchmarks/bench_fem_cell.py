@@ -8,8 +8,8 @@ one factorisation of the whole tangent with each of the SuperLU orderings of
 MPa with the cell's condensed method (``--method damped``: the damped Newton iteration
 it replaced): iterations per step, factorisations, right-hand sides, the time split
 (assembly with the contact search, factorisation and solves with the flexibility
-columns, the small contact problems) and the peak memory (Python's traced allocations,
-numpy's included, and the process's maximum resident size).
+columns, the small contact problems) and the peak memory (the process's maximum resident
+size before and after the ramp; tracemalloc is left out: it made the ramp 50 % slower).
 
     python benchmarks/bench_fem_cell.py [--coarse] [--method condensed|damped] [--no-ramp]
 """
@@ -17,7 +17,6 @@ numpy's included, and the process's maximum resident size).
 import argparse
 import resource
 import time
-import tracemalloc
 
 import numpy as np
 import scipy.sparse.linalg as spla
@@ -82,7 +81,7 @@ def main():
     if args.no_ramp:
         return
     options = CELL_OPTIONS if args.method == "condensed" else LM_OPTIONS
-    tracemalloc.start()
+    rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**10
     start = time.perf_counter()
     try:
         curve = pressure_ramp(cell, np.linspace(0.0035, 0.07, 20), options=options,
@@ -91,8 +90,7 @@ def main():
         print(f"20-step ramp: not converged after {time.perf_counter() - start:.1f} s: {exc}")
         return
     elapsed = time.perf_counter() - start
-    peak = tracemalloc.get_traced_memory()[1]
-    tracemalloc.stop()
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**10
     t = curve.timings
     print(f"20-step ramp ({args.method}): {elapsed:.1f} s; {curve.n_unknowns} unknowns; "
           f"iterations per step {curve.newton_iterations.tolist()} "
@@ -101,8 +99,8 @@ def main():
           f"factorisation and solves {t.factorisation:.2f} s (flexibility columns "
           f"{t.condensation:.2f} s); small contact problems {t.contact_problem:.2f} s")
     print(f"  {t.factorisations} factorisations, {t.solves} right-hand sides, "
-          f"{t.held_pairings} held pairings; peak traced memory {peak / 2**20:.0f} MiB, "
-          f"max RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**10:.0f} MiB")
+          f"{t.held_pairings} held pairings; the process's maximum resident size "
+          f"{rss_before:.0f} MiB before the ramp, {rss:.0f} MiB after")
     print(f"  inward displacement at 0.07 MPa {curve.inward_displacement_mm[-1]:.6g} mm, "
           f"area strain {curve.area_strain[-1]:.6g}")
 
