@@ -597,7 +597,7 @@ def _condensed_iterations(model, u, fixed, free, values, external, options, timi
         delassus = np.asarray((rows_used @ (rows_used @ flexibility).T).T)
         delassus = 0.5 * (delassus + delassus.T)
         modes = np.asarray((rows @ condensation.modes).todense())
-        stiffness = np.concatenate([s.stiffness for s in states])[work]
+        stiffness = np.concatenate([s.stiffness for s in states] or [np.zeros(0)])[work]
         solved = contact_problem(delassus, stiffness, q, modes, drive_modes,
                                  condensation.amplitudes(u), gap[work] < 0.0)
         timings.contact_problem += time.perf_counter() - start

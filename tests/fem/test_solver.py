@@ -53,6 +53,14 @@ def test_condensed_contact_gives_newtons_answer_with_one_factorisation(mesh_dir,
     assert newton.timings.factorisations == int(newton.newton_iterations.sum()) > 10
 
 
+def test_condensed_method_follows_prescribed_displacements_without_contacts(mesh_dir):
+    """The wall pulled by its end (no contact, no floating body): Newton's stiffness."""
+    from multiscale.fem.experiments import wall_pull
+    newton = wall_pull(mesh_dir=mesh_dir)
+    condensed = wall_pull(mesh_dir=mesh_dir, options=CONDENSED)
+    assert condensed.stiffness == pytest.approx(newton.stiffness, rel=1e-9)
+
+
 def test_condensed_method_refuses_a_nonlinear_law(mesh_dir):
     with pytest.raises(ParameterError, match="linear parts"):
         hinge_bend(max_rotation_rad=0.05, n_steps=1, options=CONDENSED, mesh_dir=mesh_dir)
