@@ -8,7 +8,7 @@ on the coarse mesh of the tests unless ``--contact-size`` says otherwise.
 
     python benchmarks/compare_cell.py [--pressures 0.01 0.02] [--contact-size 0.1]
 
-Prints a table (the one in docs/fem.md) and the FEM's time and factorisations.
+Prints a table (the one in docs/fem.md) and the FEM's time and Newton iterations.
 """
 
 import argparse
@@ -28,7 +28,7 @@ def main():
     packing = read_packings(shipped_packings()["N7"])[0]
     result = validate_cell(packing.positions_mm, 2.0 * packing.radii_mm, args.pressures,
                            mesh={**COARSE_MESH, "contact_size_mm": args.contact_size})
-    print(f"FEM: {result.n_unknowns} unknowns, {result.fem_seconds:.1f} s, factorisations per "
+    print(f"FEM: {result.n_unknowns} unknowns, {result.fem_seconds:.1f} s, Newton iterations per "
           f"step {result.factorisations.tolist()}; DEM: {result.dem_seconds:.2f} s")
     header = " | ".join(f"P = {p:g} MPa FEM / DEM" for p in result.pressure_mpa)
     print(f"| | {header} |")

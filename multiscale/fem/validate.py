@@ -184,7 +184,7 @@ def summary_text(result: CellComparison) -> str:
     v = result.verdict()
     lines = [
         "# One cell: the DEM against the FEM", "",
-        f"FEM: {result.n_unknowns} unknowns, {result.fem_seconds:.1f} s, factorisations per "
+        f"FEM: {result.n_unknowns} unknowns, {result.fem_seconds:.1f} s, Newton iterations per "
         f"step {result.factorisations.tolist()}; DEM: {result.dem_seconds:.2f} s.", "",
         f"At P = {v['pressure_mpa']:g} MPa:", "",
         "| quantity | FEM | DEM | DEM/FEM |", "|---|---|---|---|"]
