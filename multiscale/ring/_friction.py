@@ -64,7 +64,6 @@ from multiscale.dem.potentials import (
     repulsive_contact,
     repulsive_stiffness,
 )
-from multiscale.ring._wall_contact import touching_walls
 
 
 @njit(cache=True, inline="always")
@@ -217,7 +216,7 @@ def disk_disk_friction(x, f, c, j, k, p, q, dx, dy, r, sigma, fn, rot0, mu_pp, x
 def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha_pp,
                     pw, pw_live, eps_pw, alpha_pw, mu_pp, mu_pw, kappa, x0, ut_pp, ut_pw,
                     sub_cap, sub_k, anchor, start_pp, start_pw, contacts, update, new_ut_pp,
-                    new_ut_pw, new_anchor, pw_group):
+                    new_ut_pw, new_anchor):
     """Friction forces at ``x`` added to ``f``; returns ``(stored energy, dissipation)``.
 
     Parameters
@@ -244,10 +243,6 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
     update : bool
         Write the elastic elongations at ``x`` into ``new_ut_pp``, ``new_ut_pw``,
         ``new_anchor`` (the history of the next step).
-    pw_group : (Q,) int
-        One contact per group of disk-wall pairs
-        (:func:`multiscale.ring._wall_contact.touching_walls`); the others carry no
-        spring (with ``update``, their elongation is 0).
     """
     stored = 0.0
     dissipated = 0.0
@@ -270,20 +265,15 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
             stored += e
             dissipated += lost
     if mu_pw > 0.0 and contacts:
-        touching = touching_walls(x, n_nodes, bonds, pw, pw_live, pw_group, radii, half_t)
-        carries = np.zeros(pw.shape[0], dtype=np.bool_)
-        carries[touching] = True
         for t in range(pw_live.shape[0]):
             c = pw_live[t]
-            if not carries[c]:
-                if update:
-                    new_ut_pw[c] = 0.0
-                continue
             d_ = pw[c, 0]
             j = n_nodes + d_
             a, b, s, dx, dy, dist, gap = disk_wall(x, j, x, bonds, pw[c, 1], half_t)
             rad = radii[d_]
-            fn = repulsive_contact(1.0 - gap / rad, eps_pw[c], rad, alpha_pw)[1]
+            fn = 0.0
+            if gap < rad:
+                fn = repulsive_contact(1.0 - gap / rad, eps_pw[c], rad, alpha_pw)[1]
             e, lost = disk_wall_friction(x, f, c, j, d_, a, b, s, dx, dy, dist, gap, fn, rot0,
                                          radii, half_t, mu_pw, x0, ut_pw, start_pw, update,
                                          new_ut_pw)

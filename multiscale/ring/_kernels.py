@@ -40,7 +40,7 @@ from multiscale.dem.potentials import (
     repulsive_contact,
 )
 from multiscale.ring._friction import disk_disk_friction, disk_wall_friction, friction_forces
-from multiscale.ring._wall_contact import touching_walls, wall_contact_energy
+from multiscale.ring._wall_contact import wall_contact_energy
 
 # indices of the energy parts (the stored ones first, then the loads' potentials); the
 # buffer has two more entries: the Verlet flag and the friction's dissipation
@@ -107,8 +107,7 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
                        ww, k_ww, wall_t, x_ref, max_move2,
                        outer, p_h, tension, load_nodes, load_forces, load_ref,
                        slide_nodes, slide_dirs, free, parts, rot0, mu_pp, mu_pw, kappa, x0,
-                       ut_pp, ut_pw, sub_cap, sub_k, anchor, start_pp, start_pw, hull_order,
-                       pw_group):
+                       ut_pp, ut_pw, sub_cap, sub_k, anchor, start_pp, start_pw, hull_order):
     """Energy of the ring at ``x``; forces added to ``f`` (give zeros), parts into ``parts``.
 
     After ``x, f`` come the fields of a :class:`RingSystem`, in order: this is the
@@ -146,10 +145,6 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
     hull_order : (M,) int
         Scratch: the outer nodes sorted along x at the last evaluation, which the cord's
         convex hull sorts again from (:func:`convex_hull`; empty: sorted afresh).
-    pw_group : (Q,) int
-        The pairs of one disk and one wall
-        (:func:`multiscale.ring._wall_contact.disk_wall_groups`): one contact each, the
-        nearest segment's (:func:`multiscale.ring._wall_contact.touching_walls`).
 
     If a wall node or disk is farther than ``sqrt(max_move2)`` from ``x_ref`` the lists
     may miss a contact: the forces are left at zero, ``parts[REBUILD]`` is set and
@@ -235,10 +230,9 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
             f[j, 1] += g * dy
             f[k, 0] -= g * dx
             f[k, 1] -= g * dy
-    # disk-wall contacts (and their tangential springs): one per disk and wall
-    touching = touching_walls(x, n_nodes, bonds, pw, pw_live, pw_group, radii, half_t)
-    for t in range(touching.shape[0]):
-        c = touching[t]
+    # disk-wall contacts (and their tangential springs)
+    for t in range(pw_live.shape[0]):
+        c = pw_live[t]
         d_ = pw[c, 0]
         j = n_nodes + d_
         # the walls' nodes and the disks are rows of the same array x
@@ -265,7 +259,7 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
         e, lost = friction_forces(
             x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha_pp, pw, pw_live,
             eps_pw, alpha_pw, mu_pp, mu_pw, kappa, x0, ut_pp, ut_pw, sub_cap, sub_k, anchor,
-            start_pp, start_pw, False, False, ut_pp, ut_pw, anchor, pw_group)
+            start_pp, start_pw, False, False, ut_pp, ut_pw, anchor)
         parts[FRICTION] += e
         parts[DISSIPATED] += lost
     # hydrostatic pressure: P h A_out
@@ -380,8 +374,6 @@ class RingSystem(NamedTuple):
     start_pw: np.ndarray = _NONE2
     # the cord's hull: the outer nodes' order along x at the last evaluation (a cache)
     hull_order: np.ndarray = _NO_ORDER
-    # the disk-wall pairs' groups, one contact each (empty: each pair its own)
-    pw_group: np.ndarray = _NO_ORDER
 
 
 @njit(cache=True)

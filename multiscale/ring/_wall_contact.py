@@ -23,15 +23,6 @@ Candidates are listed within a cutoff ``t + skin`` and the list is rebuilt when 
 node has moved by more than ``skin / 2`` since (a Verlet list); the brute-force
 build costs O(nodes x segments), milliseconds for the ring.
 
-A disk touches a wall once: of the (disk, segment) pairs of one disk and one ring wall
-(its beam's segments, consecutive in the candidate list: :func:`disk_wall_groups`) only
-the one with the smallest gap carries a contact (:func:`touching_walls`). A convex disk
-meets a straight wall at one point, so the gap of the closest segment is the disk's gap
-to the wall, exact for a straight wall and continuous across its nodes; summing the
-segments' contacts instead pushed a disk twice where its closest point is a node shared
-by two segments (tests/fem/test_cell_checks.py). The energy is continuous; where two
-segments of a bent wall are equally near, the force turns from one normal to the other.
-
 The disks' contacts with the walls use the same list's skin (:func:`live_disk_walls`):
 of a cell's candidate (disk, segment) pairs only those whose gap is within ``R + skin``
 are evaluated until a node or disk has moved ``skin / 2``: a point of a segment moves no
@@ -46,8 +37,7 @@ from numba import njit
 
 from multiscale.dem.potentials import add_wall_force, disk_wall
 
-__all__ = ["closest_node_segment", "disk_wall_groups", "live_disk_walls", "touching_walls",
-           "wall_contact_energy", "wall_pairs"]
+__all__ = ["closest_node_segment", "live_disk_walls", "wall_contact_energy", "wall_pairs"]
 
 
 @njit(cache=True, inline="always")
@@ -138,46 +128,4 @@ def live_disk_walls(x, n_nodes, bonds, pw, radii, half_t, skin):
         if gap < radii[d] + skin:
             out[m] = c
             m += 1
-    return out[:m].copy()
-
-
-def disk_wall_groups(pw, segment_wall) -> np.ndarray:
-    """Group of each (disk, segment) pair of ``pw``: pairs of one disk and one ring wall
-    (``segment_wall`` of the segment) share a group, numbered in order; raises unless each
-    group's pairs are consecutive in ``pw`` (what :func:`touching_walls` sweeps)."""
-    pw = np.asarray(pw, dtype=np.int64).reshape(-1, 2)
-    if not len(pw):
-        return np.zeros(0, dtype=np.int64)
-    key = pw[:, 0] * (int(np.max(segment_wall)) + 1) + np.asarray(segment_wall)[pw[:, 1]]
-    new = np.concatenate([[True], key[1:] != key[:-1]])
-    if np.count_nonzero(new) != len(np.unique(key)):
-        raise ValueError("the disk-wall candidates of one disk and one wall must be "
-                         "consecutive")
-    return np.cumsum(new) - 1
-
-
-@njit(cache=True)
-def touching_walls(x, n_nodes, bonds, pw, pw_live, pw_group, radii, half_t):
-    """The pairs of ``pw_live`` that carry a contact at ``x``: in each group of
-    :func:`disk_wall_groups` the pair of the smallest gap, if below the disk's radius
-    (an empty ``pw_group``: every live pair that touches, each its own group)."""
-    out = np.empty(pw_live.shape[0], dtype=np.int64)
-    m = 0
-    grouped = pw_group.shape[0] > 0
-    best, best_gap, group = -1, np.inf, -1
-    for t in range(pw_live.shape[0]):
-        c = pw_live[t]
-        d = pw[c, 0]
-        gap = disk_wall(x, n_nodes + d, x, bonds, pw[c, 1], half_t)[6]
-        g = pw_group[c] if grouped else c
-        if g != group:
-            if best >= 0:
-                out[m] = best
-                m += 1
-            best, best_gap, group = -1, np.inf, g
-        if gap < radii[d] and gap < best_gap:
-            best, best_gap = c, gap
-    if best >= 0:
-        out[m] = best
-        m += 1
     return out[:m].copy()

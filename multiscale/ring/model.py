@@ -43,12 +43,7 @@ from multiscale.geometry import Ring
 from multiscale.geometry.polygon import polygon_area
 from multiscale.ring import _friction
 from multiscale.ring import _kernels as kern
-from multiscale.ring._wall_contact import (
-    disk_wall_groups,
-    live_disk_walls,
-    touching_walls,
-    wall_pairs,
-)
+from multiscale.ring._wall_contact import live_disk_walls, wall_pairs
 from multiscale.ring.checks import check_state, stale_lists_error, stiffness_matrix
 from multiscale.ring.fill import Fill, fill_disks, packing_on_cell
 from multiscale.ring.friction import Friction, FrictionState, weights_n
@@ -244,9 +239,7 @@ class RingModel:
                     eps_pp=np.ascontiguousarray(eps_pp), pw=pw,
                     eps_pw=np.ascontiguousarray(eps_pw), loops=np.array(loops),
                     outer=np.ascontiguousarray(walls.outer_loop, dtype=np.int64),
-                    radii=np.ascontiguousarray(r, dtype=float),
-                    pw_group=np.ascontiguousarray(disk_wall_groups(pw, walls.segment_wall),
-                                                  dtype=np.int64))
+                    radii=np.ascontiguousarray(r, dtype=float))
 
     @property
     def candidate_pairs(self) -> tuple[np.ndarray, np.ndarray]:
@@ -343,7 +336,7 @@ class RingModel:
             np.zeros(kern.PARTS_BUFFER), int(fr["rot0"]), float(fr["mu_pp"]),
             float(fr["mu_pw"]), float(fr["kappa"]), fr["x0"], fr["ut_pp"], fr["ut_pw"],
             fr["sub_cap"], fr["sub_k"], fr["anchor"], fr["start_pp"], fr["start_pw"],
-            np.arange(len(a["outer"]), dtype=np.int64), a["pw_group"])
+            np.arange(len(a["outer"]), dtype=np.int64))
 
     # ------------------------------------------------------------ energies
     def energy_and_forces(self, x, load: KernelLoad = NO_LOAD,
@@ -502,12 +495,7 @@ class RingModel:
             rr = r[pw[:, 0]]
             xi = np.clip(1.0 - gap / rr, 0.0, None)
             force = a["eps_pw"] / rr * xi ** (st.disk_wall_alpha - 1.0)
-            # one contact per disk and wall: its nearest segment (touching_walls)
-            carries = np.zeros(len(pw), dtype=bool)
-            carries[touching_walls(x, self.n_nodes, a["bonds"], pw,
-                                   np.arange(len(pw), dtype=np.int64), a["pw_group"], r,
-                                   0.5 * self.ring.wall_thickness)] = True
-            on = carries & (xi > 0) & (force > threshold_n)
+            on = (xi > 0) & (force > threshold_n)
             normal = d / np.where(dist > 0, dist, 1.0)[:, None]
             out["pw"], out["pw_force"] = pw[on], force[on]
             out["pw_wall"] = self.structure.segment_wall[pw[on, 1]]

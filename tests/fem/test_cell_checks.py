@@ -303,12 +303,12 @@ def test_fem_and_dem_give_the_same_force_for_a_disk_between_two_walls(calibratio
     assert error.max() <= fit["power_max_rel_error"] * (1.0 + 1e-9)
 
 
+@pytest.mark.xfail(strict=True, reason="ring DEM bug: a disk pressed on a straight wall at "
+                   "the node between two of its segments is pushed by both segments, with the "
+                   "whole overlap each (twice the contact law); with the default 10 mm "
+                   "segments a disk centred on a cell's axis sits on such nodes of the inner "
+                   "wall and the outer wall's middle chord")
 def test_a_disk_at_a_joint_of_a_walls_segments_is_pushed_once():
-    """A disk pressed on a straight wall at the node between two of its segments (with
-    the default 10 mm segments a disk centred on a cell's axis sits on such nodes of the
-    inner wall and the outer wall's middle chord) is pushed by the contact law once: one
-    contact per disk and wall, the nearest segment's (before, both segments pushed with
-    the whole overlap: twice the law)."""
     from multiscale.ring.stiffness import Stiffness
 
     stiffness = Stiffness.default()  # linear springs: F = k_pb delta

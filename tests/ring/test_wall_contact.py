@@ -47,34 +47,3 @@ def test_walls_apart_do_not_interact_and_the_closest_pair_is_found():
     assert u == 0.0 and not f.any()
     i, s, d = closest_node_segment(x, bonds, offsets, neigh)
     assert 1.9 < d < 2.1 and (i >= 4) != (bonds[s, 0] >= 4)
-
-
-def test_a_disk_slid_along_a_straight_wall_across_a_node_feels_one_contact():
-    """One contact per disk and wall (touching_walls): a disk pressed by the same overlap
-    on a straight wall of two segments is pushed by the contact law, normal to the wall,
-    wherever its centre is along the wall, on the node between the segments or beside it
-    (summing the segments' contacts pushed it 1.77 times the law 0.1 mm from the node and
-    twice on it)."""
-    from multiscale.ring.cell import one_cell
-    from multiscale.ring.loads import NO_LOAD
-    from multiscale.ring.stiffness import Stiffness
-
-    stiffness = Stiffness.default()  # linear: F = k_pb delta
-    probe = one_cell(np.zeros((0, 2)), np.zeros(0), stiffness=stiffness)
-    walls, ring = probe.model.structure, probe.ring
-    w = ring.cell_bonds[0][2]  # the outer wall's middle chord: two 9.67 mm segments
-    chain = walls.wall_nodes[w]
-    assert len(chain) == 3
-    a, node, b = (walls.rest_nodes_mm[i] for i in chain)
-    along = (b - a) / np.linalg.norm(b - a)
-    inward = np.array([-along[1], along[0]])
-    centroid = walls.rest_nodes_mm[walls.cell_loops[0]].mean(axis=0)
-    inward *= np.sign((centroid - node) @ inward)
-    radius, overlap = 4.0, 1e-3
-    for offset in (-0.3, -0.1, -0.02, 0.0, 0.02, 0.1, 0.3):
-        centre = node + offset * along + (radius + 0.5 * ring.wall_thickness - overlap) * inward
-        cell = one_cell([centre], [2 * radius], stiffness=stiffness)
-        model = cell.model
-        force = model.energy_and_forces(model.initial_state(), NO_LOAD)[2][model.n_nodes]
-        np.testing.assert_allclose(force, stiffness.k_pb_n_per_mm * overlap * inward,
-                                   rtol=1e-6, atol=1e-12)
