@@ -34,7 +34,12 @@ DATA = HERE / "data"
 
 # Timing, machine and version fields: never part of a result.
 VOLATILE = frozenset({"seconds", "packings_per_second", "trials_per_second", "engine",
-                      "workers", "version", "resumed_trials", "trials_this_run"})
+                      "workers", "version", "resumed_trials", "trials_this_run",
+                      # a relaxation's path, not its result (tests/ring/test_ramp.py)
+                      "fire_steps", "max_force_n",
+                      # a message, whose numbers (the forces' span, printed to 6 digits)
+                      # reach FIRE's tolerance; G_mpa None says the same
+                      "G_not_fitted"})
 # Calibration fields that belong to the FEM hinge, which issue 9 changes on purpose to
 # the printed outline (so its k_theta is expected to change): not in the golden record.
 HINGE_FIELDS = frozenset({"hinge", "method"})
@@ -177,7 +182,23 @@ _COLLECTORS = {"enumeration": collect_enumeration, "json": collect_json,
 
 FEM_FORCES = "1,5,20,50"
 FEM_MESH = "0.005"
-RTOL = 1e-9
+#: The FEM's curves and calibration: its Newton iteration stops at a residual of 1e-6
+#: of the loads (plain Newton: the last update's change is far smaller, ~1e-10), and
+#: another machine's BLAS and SuperLU round-off moves the answer within that: measured
+#: 1e-8 on a peak pressure, 5e-8 on the calibration's Hertz error (a difference of two
+#: close numbers) between the machine that stored them and a 2-core AMD EPYC (AVX2).
+RTOL = 1e-6
+#: The ring's ramps and studies: a relaxation stops anywhere its largest force is below
+#: FIRE's 1e-6 N, and another machine's round-off lands it elsewhere in that ball, of
+#: radius 1e-6 N over the softest mode's stiffness (tests/ring/test_ramp.py, SAME_RAMP):
+#: ~1e-6 mm for a ring its hinges hold, ~5e-4 mm for the physical ring sheared at
+#: 0.03 MPa, whose G is 2e-6 E (a soft mode of ~2e-3 N/mm). Measured between the machine
+#: that stored them and a 2-core AMD EPYC (AVX2): 1.8e-4 mm on a node of that sheared
+#: ring, 1.5e-5 N on its shear reaction of 8e-5 N, 1.6e-5 N mm on a dissipated work of
+#: 3e-4 N mm, 1.8e-3 relative on its G, 4.4e-4 on a step's dissipated work of the cord
+#: ramp (a difference of work and energy), 1.1e-4 on B/E. Relative 3e-3, absolute 5e-4
+#: (mm, N, N mm): a change of the model moves these results by percents.
+FIRE_RTOL, FIRE_ATOL = 3e-3, 5e-4
 
 #: The options of the idealised ring of before the beams (issue "the physical ring, part
 #: 1"): one bond per wall, perfect, disks as enumerated, walls that do not touch, the
@@ -204,20 +225,20 @@ CASES = (
          "FEM calibration record without its hinge (k_theta): contact springs, k_s "
          "(reference: commit 15238f6: the wall pulled is the printed one, two full "
          "filleted necks, k_s 1773 N/mm; 2436 N/mm at 8ccc04c with half necks)"),
-    Case("bulk_cord_N7", ("bulk", "--fill", N7, "--steps", 5, *IDEAL_RING), "ramp", RTOL,
+    Case("bulk_cord_N7", ("bulk", "--fill", N7, "--steps", 5, *IDEAL_RING), "ramp", FIRE_RTOL,
          "cord bulk ramp of the 7-particle ring, 5 steps and unloading (the idealised ring "
          "of hinged bars with the closed-form stiffnesses: the model of 8ccc04c)"),
     Case("bulk_pressure_disk45", ("bulk", "--fill", "disk:45", "--load", "pressure",
                                   "--max-pressure", 0.05, "--steps", 4, "--no-unload",
                                   *IDEAL_RING),
-         "ramp", RTOL, "pressure bulk ramp, one 45 mm disk per cell, 4 steps (the "
+         "ramp", FIRE_RTOL, "pressure bulk ramp, one 45 mm disk per cell, 4 steps (the "
          "idealised ring, as bulk_cord_N7)"),
     Case("shear_N7", ("shear", "--fill", N7, "--pressure", 0.03, "--steps", 3,
                       "--max-force", 6.0, "--window", 1.0, 6.0, "--no-unload",
-                      "--frictionless"), "ramp", RTOL,
+                      "--frictionless"), "ramp", FIRE_RTOL,
          "shear ramp of the 7-particle ring at 0.03 MPa, 3 steps to 6 N, frictionless: "
          "mu = 0 gives back the frictionless ring as built of part 1 (golden of 1d8aa10)"),
-    Case("study_reduced", ("reduced_study.toml",), "study", RTOL,
+    Case("study_reduced", ("reduced_study.toml",), "study", FIRE_RTOL,
          "reduced study (7 particles, one 44.5 mm disk): table and CSV columns"),
 )
 

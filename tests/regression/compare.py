@@ -56,7 +56,7 @@ def _scales(items: list) -> tuple[float, dict]:
     return scale, keys
 
 
-def _number_difference(golden, actual, rtol: float, scale: float) -> bool:
+def _number_difference(golden, actual, rtol: float, scale: float, atol: float = 0.0) -> bool:
     """True when the two numbers differ beyond the tolerance."""
     if isinstance(golden, int) and isinstance(actual, int):
         return golden != actual
@@ -65,7 +65,7 @@ def _number_difference(golden, actual, rtol: float, scale: float) -> bool:
         return not (math.isnan(g) and math.isnan(a))
     if rtol == 0.0 or math.isinf(g) or math.isinf(a):
         return g != a
-    bound = rtol * max(abs(a), abs(g), FLOOR_FRACTION * scale)
+    bound = max(rtol * max(abs(a), abs(g), FLOOR_FRACTION * scale), atol)
     return abs(a - g) > bound
 
 
@@ -75,7 +75,7 @@ def _show(value) -> str:
 
 
 def first_difference(golden, actual, rtol: float = 0.0, path: str = "$",
-                     scale: float = 0.0) -> str | None:
+                     scale: float = 0.0, atol: float = 0.0) -> str | None:
     """The first place where ``actual`` does not reproduce ``golden``, or None.
 
     Parameters
@@ -89,6 +89,8 @@ def first_difference(golden, actual, rtol: float = 0.0, path: str = "$",
         where ``golden`` sits (for the message), JSONPath-like: ``$.steps[3].strain``.
     scale
         largest magnitude of the column ``golden`` belongs to (see the module docstring).
+    atol
+        absolute tolerance of numbers (with ``rtol > 0``): differences below it pass.
 
     Returns
     -------
@@ -103,7 +105,7 @@ def first_difference(golden, actual, rtol: float = 0.0, path: str = "$",
             if key not in actual:
                 return f"{path}: key {key!r} missing (golden {_show(value)})"
             found = first_difference(value, actual[key], rtol, f"{path}.{key}",
-                                     scale if _is_number(value) else 0.0)
+                                     scale if _is_number(value) else 0.0, atol)
             if found:
                 return found
         return None
@@ -120,19 +122,19 @@ def first_difference(golden, actual, rtol: float = 0.0, path: str = "$",
                     if key not in a:
                         return f"{where}: key {key!r} missing (golden {_show(value)})"
                     found = first_difference(value, a[key], rtol, f"{where}.{key}",
-                                             keys.get(key, 0.0))
+                                             keys.get(key, 0.0), atol)
                     if found:
                         return found
                 continue
-            found = first_difference(g, a, rtol, where, col)
+            found = first_difference(g, a, rtol, where, col, atol)
             if found:
                 return found
         return None
     if _is_number(golden):
         if not _is_number(actual):
             return f"{path}: golden {_show(golden)}, actual {_show(actual)} is not a number"
-        if _number_difference(golden, actual, rtol, scale):
-            how = "exact" if rtol == 0.0 else f"rtol {rtol:g}"
+        if _number_difference(golden, actual, rtol, scale, atol):
+            how = "exact" if rtol == 0.0 else f"rtol {rtol:g}, atol {atol:g}"
             rel = ""
             if math.isfinite(golden) and golden != 0 and math.isfinite(actual):
                 rel = f", relative difference {abs(actual - golden) / abs(golden):.3g}"
@@ -143,9 +145,10 @@ def first_difference(golden, actual, rtol: float = 0.0, path: str = "$",
     return None
 
 
-def assert_same(golden, actual, rtol: float = 0.0, what: str = "result") -> None:
+def assert_same(golden, actual, rtol: float = 0.0, what: str = "result",
+                atol: float = 0.0) -> None:
     """Raise AssertionError naming the first difference (see :func:`first_difference`)."""
-    found = first_difference(golden, actual, rtol)
+    found = first_difference(golden, actual, rtol, atol=atol)
     if found:
         raise AssertionError(f"{what} differs from its golden copy: {found}")
 

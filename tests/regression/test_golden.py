@@ -27,9 +27,14 @@ copy made by ``make_golden.py`` on commit 8ccc04c (``data/golden/``, provenance 
   ``table.csv``, to 1e-9.
 
 New fields in the outputs do not matter; a missing or changed number fails, naming its
-path (``$.ramp.steps[3].cavity_area_mm2: golden ... != actual ...``). 1e-9 relative,
-except that values at round-off level against their column count as zero (see
-``compare.py``).
+path (``$.ramp.steps[3].cavity_area_mm2: golden ... != actual ...``), to each case's
+tolerance, set by its solver's stopping rule (``cases.RTOL`` 1e-6 for the FEM,
+``cases.FIRE_RTOL`` 3e-3 with ``FIRE_ATOL`` 5e-4 for the ring; they were 1e-9 until a
+machine of another processor took its solvers elsewhere within those tolerances),
+except that values at
+round-off level against their column count as zero (see ``compare.py``). A relaxation's
+path (FIRE steps, the force it stopped at) and messages are not compared, and a ramp's
+steps after a collapse are checked for the collapse only.
 """
 
 import json
@@ -96,29 +101,67 @@ def test_calibration_wall_axial_stiffness_is_reproduced(results):
 
 
 RAMPS = ["bulk_cord_N7", "bulk_pressure_disk45", "shear_N7"]
+#: Ramps whose last steps follow a collapse: the state a collapsing ring folds into is
+#: picked by round-off (another machine's folds another way: the 45 mm disks' ring under
+#: 0.05 MPa, node 0 at x = 90.2 mm on the machine that stored it, 103.8 mm on a 2-core
+#: AMD EPYC), so those steps are checked for the collapse itself, not compared.
+COLLAPSES_AT = {"bulk_pressure_disk45": 4}
+
+
+def _without(tree, keys=cases.VOLATILE):
+    """``tree`` without the keys the comparison leaves out, at any depth."""
+    if isinstance(tree, dict):
+        return {k: _without(v, keys) for k, v in tree.items() if k not in keys}
+    if isinstance(tree, list):
+        return [_without(v, keys) for v in tree]
+    return tree
+
+
+def _before_collapse(name, golden, actual, steps_key):
+    """The golden and actual ramps up to the collapse of :data:`COLLAPSES_AT` (and a check
+    that both collapsed there: the cavity's area strain jumps tenfold)."""
+    at = COLLAPSES_AT.get(name)
+    if at is None:
+        return golden, actual
+    for ramp in (golden, actual):
+        strain = [abs(step["area_strain"]) for step in ramp[steps_key]]
+        assert len(strain) == at + 1 and strain[at] > 10 * strain[at - 1], (name, strain)
+    cut = lambda ramp: {k: (v[:at] if k in (steps_key, "states") else v)  # noqa: E731
+                        for k, v in ramp.items()}
+    return cut(golden), cut(actual)
 
 
 @pytest.mark.parametrize("name", RAMPS)
 def test_ring_ramp_summary_is_reproduced(results, name):
     """What ``bulk``/``shear --json`` print: per step P, strain, B/E or stress, G/E."""
-    assert_same(_golden(name)["json"], results(name)["json"], rtol=cases.RTOL,
-                what=f"{name} --json")
+    golden, actual = _before_collapse(name, _without(_golden(name)["json"]),
+                                      results(name)["json"], "steps")
+    assert_same(golden, actual, rtol=BY_NAME[name].rtol, what=f"{name} --json",
+                atol=cases.FIRE_ATOL)
 
 
 @pytest.mark.parametrize("name", RAMPS)
 def test_ring_ramp_file_is_reproduced(results, name):
     """The ramp written with ``--out``: every step's record and every state."""
-    golden = _golden(name)["ramp"]
+    golden = _without(_golden(name)["ramp"])
     assert golden["states"] and golden["steps"], "golden ramp without states"
-    assert_same(golden, results(name)["ramp"], rtol=cases.RTOL, what=f"{name} --out ramp")
+    actual = results(name)["ramp"]
+    if name in COLLAPSES_AT:  # the ramp file's steps hold the cavity's area, not strain
+        for ramp in (golden, actual):
+            area = [step["cavity_area_mm2"] for step in ramp["steps"]]
+            for step in ramp["steps"]:
+                step["area_strain"] = 1.0 - step["cavity_area_mm2"] / area[0]
+    golden, actual = _before_collapse(name, golden, actual, "steps")
+    assert_same(golden, actual, rtol=BY_NAME[name].rtol, what=f"{name} --out ramp",
+                atol=cases.FIRE_ATOL)
 
 
 def test_reduced_study_table_is_reproduced(results):
     golden = _golden("study_reduced")["table"]
     rows = [r for conf in golden["configurations"].values() for r in conf]
     assert len(rows) == 4 and all("G_over_B" in r for r in rows)
-    assert_same(golden, results("study_reduced")["table"], rtol=cases.RTOL,
-                what="reduced study table (--json)")
+    assert_same(golden, results("study_reduced")["table"], rtol=BY_NAME["study_reduced"].rtol,
+                what="reduced study table (--json)", atol=cases.FIRE_ATOL)
 
 
 def test_reduced_study_csv_columns_are_reproduced(results):
@@ -126,8 +169,8 @@ def test_reduced_study_csv_columns_are_reproduced(results):
     for conf in golden.values():
         assert {"bulk.csv", "table.csv"} <= set(conf) and any(
             n.startswith("shear_") for n in conf)
-    assert_same(golden, results("study_reduced")["csv"], rtol=cases.RTOL,
-                what="reduced study CSV files")
+    assert_same(golden, results("study_reduced")["csv"], rtol=BY_NAME["study_reduced"].rtol,
+                what="reduced study CSV files", atol=cases.FIRE_ATOL)
 
 
 @pytest.mark.parametrize("particles", [6, 7])

@@ -87,7 +87,8 @@ def test_stored_study_is_reproduced_to_1e9(study_run, name):
     if not golden_path.exists():
         pytest.fail(f"{golden_path} is missing: run make_golden.py --full on the reference "
                     "commit")
-    assert_same(load_golden(golden_path), result, rtol=cases.RTOL, what=f"study {name}")
+    assert_same(load_golden(golden_path), result, rtol=cases.FIRE_RTOL, what=f"study {name}",
+                atol=cases.FIRE_ATOL)
 
 
 # Stored summaries that commit 8ccc04c itself does not reproduce (found by make_golden.py

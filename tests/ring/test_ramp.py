@@ -21,6 +21,7 @@ from multiscale.ring import (
     shear_loads,
 )
 from multiscale.ring.ramp import ContactNetwork, Equilibrium, Step, record_step, relax_step
+from multiscale.ring.relax import FORCE_TOLERANCE_N
 
 from .conftest import build_ideal
 
@@ -128,18 +129,39 @@ def test_ramp_json_round_trip_and_read_errors(bulk, tmp_path):
         Ramp.from_json(tmp_path / "list.json")
 
 
+#: The stored ramps are reproduced to this fraction of each field's ramp-wide scale: a
+#: relaxation stops anywhere its largest force is below FIRE's 1e-6 N, and another
+#: machine's round-off (another SIMD width in the compiled loops) lands it elsewhere in
+#: that ball, of size 1e-6 N over the softest mode's stiffness: ~1e-6 mm for a ring
+#: held by its hinges (~1 N/mm), ~1e-3 mm on the near-neutral path after the shear's
+#: instability (~1e-3 N/mm) against 64 mm of shear. Measured between the machine that
+#: stored them and a 2-core AMD EPYC (AVX2): 1e-10 of the scale on the cord's length,
+#: 1.4e-6 on the internal energy, 5.3e-5 on the shear displacement after the instability.
+SAME_RAMP = 1e-4
+
+
 def _assert_same_ramp(new: Ramp, stored: dict):
-    """Every field of every step and every state to 1e-12 of its ramp-wide scale."""
+    """Every field of every step and every state to :data:`SAME_RAMP` of its ramp-wide
+    scale."""
     assert len(new.steps) == len(stored["steps"])
-    for name in (f.name for f in dataclasses.fields(StepRecord)):
-        if name not in stored["steps"][0]:  # a field added since (its default checked)
-            continue
+    # (the FIRE steps a relaxation took and the force it stopped at are its path, not
+    # its result: another machine's round-off takes another path into the same ball)
+    path = {"fire_steps", "max_force_n"}
+    assert np.all(new.column("max_force_n") < FORCE_TOLERANCE_N)
+    names = [f.name for f in dataclasses.fields(StepRecord)
+             if f.name in stored["steps"][0] and f.name not in path]
+    # energies (N mm) and their differences (the dissipated work) on one scale
+    energy = max(float(np.abs([s[n] for s in stored["steps"]]).max())
+                 for n in names if n.endswith("_nmm"))
+    for name in names:  # (a field added since is left to its default)
         ref = np.array([s[name] for s in stored["steps"]], dtype=float)
         got = new.column(name).astype(float)
-        scale = max(float(np.abs(ref).max()), 1e-300)
-        np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-12 * scale, err_msg=name)
+        scale = energy if name.endswith("_nmm") else max(float(np.abs(ref).max()), 1e-300)
+        np.testing.assert_allclose(got, ref, rtol=SAME_RAMP, atol=SAME_RAMP * scale,
+                                   err_msg=name)
     states = np.asarray(stored["states"])
-    np.testing.assert_allclose(new.states, states, rtol=0, atol=1e-12 * np.abs(states).max())
+    np.testing.assert_allclose(new.states, states, rtol=0,
+                               atol=SAME_RAMP * np.abs(states).max())
     _assert_contains(json.loads(json.dumps(new.model)), stored["model"])
 
 
@@ -166,8 +188,14 @@ def test_the_ramps_of_the_code_before_the_split_are_reproduced():
     x = bulk.states[4]
     setup = ShearSetup.at(model, x, control="force")
     old = ShearSetup.from_dict(stored["shear"]["shear"]).to_dict()
-    assert {k: v for k, v in setup.to_dict().items() if k != "axis"} == \
-        {k: v for k, v in old.items() if k != "axis"}
+    new_setup = {k: v for k, v in setup.to_dict().items() if k != "axis"}
+    assert new_setup.keys() == old.keys() - {"axis"}
+    for key, value in new_setup.items():  # the grip's geometry, from the state x
+        if key in ("direction", "reference"):
+            np.testing.assert_allclose(value, old[key], rtol=0,
+                                       atol=SAME_RAMP * np.abs(old[key]).max(), err_msg=key)
+        else:
+            assert value == old[key], key
     shear = quasi_static(model, shear_loads(0.025, 4.0, 2), x, shear=setup, kind="shear",
                          stability=True)
     assert shear.steps[0].instabilities == 1
