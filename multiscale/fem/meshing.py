@@ -59,6 +59,9 @@ __all__ = [
     "hinge",
     "rigid_plate",
     "cell_with_disks",
+    "ring_sector",
+    "ring_with_disks",
+    "sector_cut_pairs",
 ]
 
 log = logging.getLogger(__name__)
@@ -676,3 +679,189 @@ def cell_with_disks(cell, centres_mm, diameters_mm, contact_points_mm=(), hinge:
     params["mirror"] = {"point": point.tolist(), "direction": direction.tolist()}
     return mirrored(_build("cell_with_disks", params, _draw_cell, mesh_dir), point, direction,
                     partners)
+
+
+# ------------------------------------------------------------ the ring (issue 14)
+def _on_line(gmsh, dim, tag, direction, tol=1e-5) -> bool:
+    """Whether entity (dim, tag) lies on the line through the origin along ``direction``
+    (its centre of mass and its bounding box's corners, which OCC pads by 1e-7, within
+    ``tol`` mm of it)."""
+    d = np.asarray(direction, float) / np.linalg.norm(direction)
+    x0, y0, _, x1, y1, _ = gmsh.model.getBoundingBox(dim, tag)
+    com = np.asarray(gmsh.model.occ.getCenterOfMass(dim, tag))[:2]
+    points = [com, (x0, y0), (x1, y1)]
+    return all(abs(d[0] * p[1] - d[1] * p[0]) < tol for p in points)
+
+
+def _draw_ring_sector(gmsh, vertices, wall_thickness, hinge, centres, radii, contact_points,
+                      contact_size, grading, size, wall_size, hinge_size, half_angle):
+    """Cell 0's walls (as :func:`_draw_cell`) and disks cut to the wedge between the ray
+    at angle 0 (the radial wall 0's centre-line) and the cell's axis at ``half_angle``."""
+    occ = gmsh.model.occ
+    vertices = np.asarray(vertices)
+    hinge = Hinge(**hinge)
+    walls = []
+    for i in range(len(vertices)):
+        a, b = vertices[i], vertices[(i + 1) % len(vertices)]
+        outline = hinge.wall_outline(wall_thickness, float(np.linalg.norm(b - a)))
+        walls.append((2, outline.placed(a, b).to_occ(occ)[0]))
+    disks = [occ.addDisk(x, y, 0.0, r, r) for (x, y), r in zip(centres, radii, strict=True)]
+    w = wall_thickness / 2.0
+    hubs = [(2, occ.addDisk(x, y, 0.0, w, w)) for x, y in vertices]
+    frame, _ = occ.fuse(walls[:1], walls[1:] + hubs)
+    axis = np.array([math.cos(half_angle), math.sin(half_angle)])
+    reach = 4.0 * float(np.abs(vertices).max())
+    boxes = [_half_plane(gmsh, (0.0, 0.0), (1.0, 0.0), reach),
+             _half_plane(gmsh, (0.0, 0.0), -axis, reach)]
+    kept = {k: [(2, tag)] for k, tag in enumerate(disks)}
+    for box in boxes:
+        frame, _ = occ.intersect(frame, [(2, box)], removeTool=False)
+        for k in kept:
+            kept[k], _ = occ.intersect(kept[k], [(2, box)], removeTool=False)
+    occ.remove([(2, box) for box in boxes], recursive=True)
+    occ.synchronize()
+    frame_curves = [tag for _, tag in gmsh.model.getBoundary(frame, oriented=False)]
+    surfaces = {"walls": [tag for _, tag in frame]}
+    curves = {"wall_surface": frame_curves}
+    for k, parts in kept.items():
+        surfaces[f"disk_{k}"] = [tag for _, tag in parts]
+        curves[f"disk_{k}_surface"] = [t for _, t in gmsh.model.getBoundary(parts,
+                                                                            oriented=False)]
+    cut, on_axis = [], []
+    for name in list(curves):
+        cut += [t for t in curves[name] if _on_line(gmsh, 1, t, (1.0, 0.0))]
+        on_axis += [t for t in curves[name] if _on_line(gmsh, 1, t, axis)]
+        curves[name] = [t for t in curves[name] if t not in cut and t not in on_axis]
+    curves["cut"], curves["axis"] = sorted(set(cut)), sorted(set(on_axis))
+    _name_groups(gmsh, surfaces, curves)
+    _cell_sizes(gmsh, frame_curves, vertices, wall_thickness, hinge, wall_size, hinge_size,
+                _contact_field(gmsh, [tuple(p) for p in contact_points], contact_size, grading,
+                               size), size, grading)
+
+
+def ring_sector(ring, centres_mm=(), diameters_mm=(), contact_points_mm=(),
+                contact_size_mm=0.1, grading=4.0, size_mm=2.0, wall_size_mm=1.0,
+                hinge_size_mm=0.25, mesh_dir=None) -> FemMesh:
+    """One sector of the ring: cell 0 between the centre-lines of its two radial walls.
+
+    The ring's walls (:class:`multiscale.geometry.Ring`: the outlines of
+    :meth:`~multiscale.geometry.Hinge.wall_outline` with the hubs, as printed and as
+    :func:`cell_with_disks` draws them) cut along the rays at angles 0 and 2 pi / n
+    (through the radial walls' centre-lines and hubs), with cell 0's disks. The half
+    between the ray at 0 and the cell's axis (angle pi / n) is meshed and reflected
+    (:func:`multiscale.fem._mirror.mirrored`), so the two cuts carry nodes at the same
+    radii: a rotation by 2 pi / n maps the cut at 0 onto the other, node on node
+    (:func:`ring_with_disks` tiles the sectors into the ring; a cyclic condition ties
+    the two cuts). The neighbours' wall ends that reach across a ray within a hub (by
+    at most t/2 (1/cos(pi/n) - 1) past the hub's circle) are left out.
+
+    Groups: surfaces ``walls``, ``disk_<k>``; curves ``wall_surface``,
+    ``disk_<k>_surface`` and ``cut`` (both rays).
+    """
+    vertices = np.asarray(ring.nodes[list(ring.cell_nodes[0])], dtype=float)
+    centres = np.asarray(centres_mm, dtype=float).reshape(-1, 2)
+    radii = np.asarray(diameters_mm, dtype=float).reshape(-1) / 2.0
+    if len(centres) != len(radii) or np.any(~np.isfinite(radii)) or np.any(radii <= 0):
+        raise GeometryError(f"need one positive diameter per centre, got {len(radii)} "
+                            f"diameters for {len(centres)} centres")
+    t = float(ring.wall_thickness)
+    hinge = _hinge(ring.hinge, t)
+    half_angle = math.pi / ring.n_cells
+    params = {"vertices": vertices.round(9).tolist(), "wall_thickness": t,
+              "hinge": _hinge_parameters(hinge), "centres": centres.round(9).tolist(),
+              "radii": radii.round(9).tolist(),
+              "contact_points": np.asarray(contact_points_mm, float).reshape(-1, 2).tolist(),
+              **_check(contact_size=contact_size_mm, grading=grading, size=size_mm,
+                       wall_size=wall_size_mm, hinge_size=hinge_size_mm),
+              "half_angle": half_angle}
+    from multiscale.fem._mirror import check_symmetric, mirrored
+
+    direction = np.array([math.cos(half_angle), math.sin(half_angle)])
+    partners = (check_symmetric(vertices, centres, radii, np.zeros(2), direction)
+                if len(radii) else np.zeros(0, dtype=int))
+    half = _build("ring_sector", params, _draw_ring_sector, mesh_dir)
+    return mirrored(half, np.zeros(2), direction, partners)
+
+
+#: Nodes closer than this (mm) are one node when sectors are tiled.
+_TILE_TOL = 1e-6
+
+
+def _cut_pairs(points, angle) -> tuple[np.ndarray, np.ndarray]:
+    """The nodes on the ray at 0 and their images on the ray at ``angle`` (rotated)."""
+    on_first = (np.abs(points[:, 1]) < _TILE_TOL) & (points[:, 0] > 0.0)
+    d = np.array([math.cos(angle), math.sin(angle)])
+    on_second = (np.abs(d[0] * points[:, 1] - d[1] * points[:, 0]) < _TILE_TOL) & \
+        (points @ d > 0.0)
+    first, second = np.flatnonzero(on_first), np.flatnonzero(on_second)
+    rotation = np.array([[d[0], -d[1]], [d[1], d[0]]])
+    image = points[first] @ rotation.T
+    distance = np.linalg.norm(image[:, None] - points[second][None], axis=2)
+    match = np.argmin(distance, axis=1)
+    if len(first) != len(second) or np.any(distance[np.arange(len(first)), match] > 1e-5):
+        raise RuntimeError("the sector's two cuts do not carry matching nodes")  # a bug
+    return first, second[match]
+
+
+def sector_cut_pairs(sector: FemMesh, n_sectors: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(first, second)``: the nodes of ``sector``'s cut at angle 0 and, for each, the
+    node of the cut at 2 pi / n_sectors that the rotation maps it onto."""
+    return _cut_pairs(sector.points, 2.0 * math.pi / n_sectors)
+
+
+def ring_with_disks(ring, centres_mm=(), diameters_mm=(), contact_points_mm=(),
+                    contact_size_mm=0.1, grading=4.0, size_mm=2.0, wall_size_mm=1.0,
+                    hinge_size_mm=0.25, mesh_dir=None) -> FemMesh:
+    """The whole ring: ``n_cells`` rotated copies of :func:`ring_sector` (cell 0's disks
+    in every cell), the nodes of the cuts shared by neighbouring sectors.
+
+    Groups: surfaces ``walls``, ``disk_<c m + k>`` (disk k of cell c, m disks a cell);
+    curves ``wall_surface`` (the inner and outer boundary and every cell's loop) and
+    ``disk_<c m + k>_surface``.
+    """
+    from skfem import MeshTri
+
+    sector = ring_sector(ring, centres_mm, diameters_mm, contact_points_mm, contact_size_mm,
+                         grading, size_mm, wall_size_mm, hinge_size_mm, mesh_dir)
+    n = ring.n_cells
+    angle = 2.0 * math.pi / n
+    points, t = sector.points, sector.mesh.t
+    first, second = _cut_pairs(points, angle)
+    own = np.setdiff1d(np.arange(len(points)), second)  # every node but the second cut's
+    m = len(own)
+    local = np.full(len(points), -1)
+    local[own] = np.arange(m)
+    maps, blocks = [], []
+    for c in range(n):
+        index = c * m + local
+        index[second] = ((c + 1) % n) * m + local[first]
+        maps.append(index)
+        a = c * angle
+        rotation = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+        blocks.append(points[own] @ rotation.T)
+    whole_points = np.vstack(blocks).T
+    triangles = np.hstack([index[t] for index in maps])
+    whole = MeshTri(whole_points, triangles, sort_t=False)
+    disks = sorted(int(k[5:]) for k in sector.mesh.subdomains if k.startswith("disk_"))
+    n_disks = len(disks)
+    n_el = t.shape[1]
+    subdomains: dict[str, list] = {"walls": []}
+    for c in range(n):
+        subdomains["walls"].append(sector.elements("walls") + c * n_el)
+        for k in disks:
+            subdomains[f"disk_{c * n_disks + k}"] = [sector.elements(f"disk_{k}") + c * n_el]
+    facet_of = {tuple(sorted(f)): i for i, f in enumerate(whole.facets.T)}
+    boundaries: dict[str, list] = {"wall_surface": []}
+    for c, index in enumerate(maps):
+        boundaries["wall_surface"].append(
+            [facet_of[tuple(sorted(e))] for e in index[sector.edges("wall_surface")]])
+        for k in disks:
+            boundaries[f"disk_{c * n_disks + k}_surface"] = [
+                [facet_of[tuple(sorted(e))] for e in index[sector.edges(f"disk_{k}_surface")]]]
+    whole = MeshTri(whole_points, triangles, sort_t=False,
+                    _boundaries={k: np.unique(np.concatenate(v)).astype(np.int64)
+                                 for k, v in boundaries.items()},
+                    _subdomains={k: np.unique(np.concatenate(v)).astype(np.int64)
+                                 for k, v in subdomains.items()})
+    return FemMesh(mesh=whole, recipe="ring_with_disks", parameters=sector.parameters,
+                   path=sector.path)
