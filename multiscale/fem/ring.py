@@ -723,6 +723,9 @@ class DemRingCurve:
 def _dem_symmetry(ring: Ring, x) -> float:
     n, m = ring.n_cells, ring.outer_segments
     disp = np.asarray(x)[: ring.n_nodes] - ring.nodes
+    disp = disp - disp.mean(axis=0)  # the DEM's ring is free: its rigid motion left out
+    turn = np.sum(np.cross(ring.nodes, disp)) / np.sum(ring.nodes ** 2)
+    disp = disp - turn * np.column_stack([-ring.nodes[:, 1], ring.nodes[:, 0]])
     cells = [[c] + [n + m * c + i for i in range(m)] for c in range(n)]
     back = np.stack([disp[cells[c]] @ _rotation(-2.0 * math.pi * c / n).T for c in range(n)])
     scale = float(np.max(np.linalg.norm(disp, axis=1)))
@@ -872,10 +875,12 @@ def hand_estimate(ring: Ring | None = None, youngs_modulus_mpa: float = 3500.0,
     **With a disk** (in contact with the outer wall's middle chord and the inner wall):
     the disk (rigid) props the middle chord at its middle, taking :math:`F = \tfrac58 P h
     L_m` (the middle support of a two-span beam under a uniform load), and presses the
-    inner chord at its middle: a beam of span L (between its necks' centres) bent by F
-    sweeps :math:`\alpha F L^4/(E I)` of the cavity, with :math:`\alpha = 5/384`
-    (pinned ends), :math:`1/384` (clamped), or ``"sprung"``: each end on the neck's
-    rotational spring :math:`k_\theta` (the hub held by the mirror symmetry),
+    inner chord at its middle: a beam of span L bent by F sweeps
+    :math:`\alpha F L^4/(E I)` of the cavity, with ``"pinned"``: :math:`\alpha = 5/384`,
+    L node to node (the DEM's hinge, the softest); ``"clamped"``: :math:`1/384`, L between
+    the necks' centres (the stiffest); ``"sprung"``: L between the necks' centres, each
+    end on the neck's rotational spring :math:`k_\theta` (the hub held by the mirror
+    symmetry),
     :math:`\alpha = 5/384 - \kappa/(96(2 + \kappa))`, :math:`\kappa = k_\theta L/(E I)`.
     The two compliances add (per unit P).
     """
@@ -920,9 +925,11 @@ def hand_estimate(ring: Ring | None = None, youngs_modulus_mpa: float = 3500.0,
     ei = e * h * t ** 3 / 12.0
     kappa = k_theta * span / ei
     disk = 0.625 * h * middle  # F per unit P
-    for name, alpha in (("pinned", 5.0 / 384.0), ("clamped", 1.0 / 384.0),
-                        ("sprung", 5.0 / 384.0 - kappa / (96.0 * (2.0 + kappa)))):
-        swept = n * alpha * disk * span ** 4 / ei
+    chord = float(ring.bond_lengths[ring.inner_bond(0)])
+    for name, alpha, length in (("pinned", 5.0 / 384.0, chord),
+                                ("sprung", 5.0 / 384.0 - kappa / (96.0 * (2.0 + kappa)), span),
+                                ("clamped", 1.0 / 384.0, span)):
+        swept = n * alpha * disk * length ** 4 / ei
         out[name] = 1.0 / (1.0 / out["empty"] + swept / cavity)
     return out
 

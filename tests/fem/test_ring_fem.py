@@ -1,0 +1,112 @@
+"""The ring with one disk per cell in the FEM (multiscale.fem.ring), coarse meshes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from multiscale.fem.ring import (
+    RingSetup,
+    build_ring,
+    compare_ring,
+    dem_ring_ramp,
+    hand_estimate,
+    ring_pressure_ramp,
+    write_ring,
+)
+
+PRESSURES = [0.005, 0.01]
+
+
+@pytest.fixture(scope="module")
+def empty_sector():
+    fem = build_ring(RingSetup())
+    return fem, ring_pressure_ramp(fem, PRESSURES, keep_fields=False)
+
+
+@pytest.fixture(scope="module")
+def empty_full():
+    fem = build_ring(RingSetup(full=True))
+    return fem, ring_pressure_ramp(fem, PRESSURES, keep_fields=False)
+
+
+@pytest.fixture(scope="module")
+def disk_sector():
+    fem = build_ring(RingSetup(diameter_mm=45.0))
+    return fem, ring_pressure_ramp(fem, PRESSURES)
+
+
+def test_the_full_ring_is_held_without_load_and_keeps_its_symmetry(empty_full):
+    fem, curve = empty_full
+    applied = np.abs(fem.nodal_pressure_forces(PRESSURES[-1])).max()
+    assert len(fem.fixed) == 3
+    assert np.abs(curve.reaction_n).max() < 1e-6 * applied
+    assert np.abs(curve.resultant_n).max() < 1e-9 * applied
+    assert curve.symmetry_error.max() < 1e-6
+
+
+def test_the_sector_is_the_full_ring(empty_sector, empty_full):
+    sector, full = empty_sector[1], empty_full[1]
+    assert empty_sector[0].n_unknowns < empty_full[0].n_unknowns / 20
+    np.testing.assert_allclose(sector.cavity_area_mm2, full.cavity_area_mm2, rtol=1e-9)
+    np.testing.assert_allclose(sector.area_strain[1:], full.area_strain[1:], rtol=1e-6)
+
+
+def test_the_empty_ring_is_linear_and_near_the_hinged_frame(empty_sector):
+    curve = empty_sector[1]
+    b = curve.bulk_modulus()
+    np.testing.assert_allclose(b, b[-1], rtol=1e-3)  # linear elasticity, no contact
+    estimate = hand_estimate()["empty"]
+    # the frame of bars with corner springs leaves out the walls' bending and the hubs'
+    # size (docs/fem_ring.md): within a factor of 5
+    assert estimate / 5.0 < b[-1] < estimate * 5.0
+
+
+def test_with_disks_each_disk_is_held_by_its_two_contacts(disk_sector):
+    fem, curve = disk_sector
+    outer = curve.contact_forces_n["cell 0-outer 1"]
+    inner = curve.contact_forces_n["cell 0-inner"]
+    assert np.all(outer[1:] > 0.1)
+    np.testing.assert_allclose(outer[1:], inner[1:], rtol=1e-3)
+    others = [v for k, v in curve.contact_forces_n.items() if "outer 1" not in k
+              and "inner" not in k]
+    assert np.abs(others).max() < 1e-6 * outer[-1]
+
+
+def test_a_disk_bends_the_inner_wall_into_the_cavity(disk_sector, empty_sector):
+    # the disk carries the outer wall's load onto the middle of the inner wall: the
+    # cavity shrinks more than the empty ring's, B falls (docs/fem_ring.md)
+    b_disk, b_empty = disk_sector[1].bulk_modulus()[-1], empty_sector[1].bulk_modulus()[-1]
+    assert b_disk < 0.5 * b_empty
+    estimate = hand_estimate(diameter_mm=45.0)
+    # between the inner wall pinned node to node and sprung on its necks
+    assert estimate["pinned"] < b_disk < estimate["sprung"]
+
+
+def test_the_ring_writes_its_curve_and_fields(disk_sector, tmp_path):
+    files = write_ring(disk_sector[1], tmp_path, "ring45")
+    assert [f.name for f in files] == ["ring45.csv", "ring45.pvd"]
+    assert len(list(tmp_path.glob("ring45_*.vtu"))) == len(PRESSURES)
+
+
+@pytest.mark.slow
+def test_the_full_ring_with_disks_is_the_sector():
+    pressures = [0.005, 0.01]
+    full = ring_pressure_ramp(build_ring(RingSetup(diameter_mm=45.0, full=True)), pressures,
+                              keep_fields=False)
+    sector = ring_pressure_ramp(build_ring(RingSetup(diameter_mm=45.0)), pressures,
+                                keep_fields=False)
+    assert full.symmetry_error.max() < 1e-3
+    np.testing.assert_allclose(full.area_strain[1:], sector.area_strain[1:], rtol=1e-3)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("diameter", [0.0, 45.0])
+def test_fem_and_dem_rings_compare(diameter):
+    pressures = [0.005, 0.01, 0.015, 0.02]
+    fem = ring_pressure_ramp(build_ring(RingSetup(diameter_mm=diameter)), pressures,
+                             keep_fields=False)
+    dem = dem_ring_ramp(diameter, pressures)
+    comparison = compare_ring(fem, dem)
+    assert comparison.unbuckled[1]
+    assert np.all(np.isfinite(comparison.ratio))
