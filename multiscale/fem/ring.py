@@ -593,7 +593,7 @@ class RingCurve:
                    "cavity_area_mm2": float(self.cavity_area_mm2[i]),
                    "area_strain": float(self.area_strain[i]),
                    "bulk_modulus_mpa": float(b[i]), "secant_modulus_mpa": float(secant[i]),
-                   "max_reaction_N": float(np.max(np.abs(self.reaction_n[i]))),
+                   "max_reaction_N": float(np.max(np.abs(self.reaction_n[i]), initial=0.0)),
                    "symmetry_error": float(self.symmetry_error[i]),
                    "newton_iterations": int(self.newton_iterations[i])}
             row.update({f"{k} N": float(v[i]) for k, v in self.contact_forces_n.items()})
