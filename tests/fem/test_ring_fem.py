@@ -99,7 +99,7 @@ def test_the_full_ring_with_disks_is_the_sector():
     # measured: 185 341 unknowns, 27 and 17 factorisations, 270 s; strains equal to 5
     # digits; the cells' displacements differ by 1.3 % of the largest (the ring's soft
     # twist, which the sector excludes, settles only to the residual's tolerance)
-    assert full.reaction_n.max() < 1e-6
+    assert np.abs(full.reaction_n).max() < 1e-6
     assert full.symmetry_error.max() < 0.05
     np.testing.assert_allclose(full.area_strain[1:], sector.area_strain[1:], rtol=1e-4)
     outer = [v for k, v in full.contact_forces_n.items() if k.endswith("-outer 1")]
