@@ -37,8 +37,8 @@ def _fem(diameter, pressures, full=False, out=None):
     ramp = time.perf_counter() - start
     if out is not None:
         write_ring(curve, out, f"ring_{'full_' if full else ''}{diameter:g}mm")
-    return curve, {"diameter_mm": diameter, "full": full, "nodes": fem.model.mesh.nvertices,
-                   "unknowns": fem.n_unknowns, "build_s": round(built, 2),
+    return curve, {"diameter_mm": diameter, "full": full, "nodes": int(fem.model.mesh.nvertices),
+                   "unknowns": int(fem.n_unknowns), "build_s": round(built, 2),
                    "ramp_s": round(ramp, 2),
                    "factorisations_per_step": curve.newton_iterations[1:].tolist(),
                    "max_reaction_n": float(np.max(np.abs(curve.reaction_n), initial=0.0)),

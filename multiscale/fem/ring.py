@@ -724,7 +724,8 @@ def _dem_symmetry(ring: Ring, x) -> float:
     n, m = ring.n_cells, ring.outer_segments
     disp = np.asarray(x)[: ring.n_nodes] - ring.nodes
     disp = disp - disp.mean(axis=0)  # the DEM's ring is free: its rigid motion left out
-    turn = np.sum(np.cross(ring.nodes, disp)) / np.sum(ring.nodes ** 2)
+    turn = np.sum(ring.nodes[:, 0] * disp[:, 1] - ring.nodes[:, 1] * disp[:, 0]) / np.sum(
+        ring.nodes ** 2)
     disp = disp - turn * np.column_stack([-ring.nodes[:, 1], ring.nodes[:, 0]])
     cells = [[c] + [n + m * c + i for i in range(m)] for c in range(n)]
     back = np.stack([disp[cells[c]] @ _rotation(-2.0 * math.pi * c / n).T for c in range(n)])
@@ -798,7 +799,8 @@ class RingComparison:
     ratio : (n,) DEM B over FEM B
     unbuckled : (n,) bool
         Steps before the first at which either model leaves the ring's 16-fold symmetry
-        by more than ``symmetry_tolerance`` (a wall has buckled).
+        by more than ``symmetry_tolerance`` (a wall has buckled); B is the local slope
+        over these steps alone (nan after them), so that no fit reaches past the buckle.
     tolerance : float
     """
 
@@ -846,9 +848,12 @@ def compare_ring(fem: RingCurve, dem: DemRingCurve, tolerance: float = 0.10,
             fem.pressure_mpa, dem.pressure_mpa, rtol=1e-12, atol=0.0):
         raise ParameterError(f"the FEM and DEM ramps must share their pressures, got "
                              f"{fem.pressure_mpa.tolist()} and {dem.pressure_mpa.tolist()}")
-    b_fem, b_dem = fem.bulk_modulus(), dem.bulk_modulus()
     broken = (fem.symmetry_error > symmetry_tolerance) | (dem.symmetry_error > symmetry_tolerance)
     unbuckled = np.cumsum(broken) == 0
+    kept = int(np.count_nonzero(unbuckled))  # B from the unbuckled steps alone
+    b_fem, b_dem = (np.full(len(unbuckled), np.nan) for _ in range(2))
+    b_fem[:kept] = _local_b(fem.pressure_mpa[:kept], fem.area_strain[:kept])
+    b_dem[:kept] = _local_b(dem.pressure_mpa[:kept], dem.area_strain[:kept])
     return RingComparison(fem.pressure_mpa, fem.area_strain, dem.area_strain, b_fem, b_dem,
                           b_dem / b_fem, unbuckled, float(tolerance))
 
