@@ -65,14 +65,14 @@ import scipy.sparse as sp
 from multiscale._validate import nonnegative_length, positive, positive_length
 from multiscale.errors import GeometryError, ParameterError
 from multiscale.fem import meshing
-from multiscale.fem.cell import CELL_OPTIONS, _boundary_inside, _nearest_wall, _rotation_rows
+from multiscale.fem.cell import _boundary_inside, _nearest_wall, _rotation_rows
 from multiscale.fem.contact import DEFAULT_PENALTY, NodeToSegment
 from multiscale.fem.experiments import FieldFrames, _frames
 from multiscale.fem.materials import Material
 from multiscale.fem.solver import Model, NewtonOptions, Part, Timings, solve
 from multiscale.geometry import Ring
 
-__all__ = ["WALL_NAMES", "DemRingCurve", "RingComparison", "RingCurve", "RingFem",
+__all__ = ["RING_OPTIONS", "WALL_NAMES", "DemRingCurve", "RingComparison", "RingCurve", "RingFem",
            "RingSetup", "build_ring", "compare_ring", "dem_ring_ramp", "hand_estimate",
            "ring_pressure_ramp", "write_ring"]
 
@@ -81,6 +81,13 @@ log = logging.getLogger(__name__)
 #: The walls of a cell's loop (edge i from loop node i to i + 1), as in
 #: :attr:`multiscale.geometry.Ring.cell_bonds`.
 WALL_NAMES = ("radial", "outer 0", "outer 1", "outer 2", "radial next", "inner")
+#: The ring's Newton options: the damped (Levenberg-Marquardt) iteration of
+#: :func:`multiscale.fem.solver.solve` on the total potential energy (the cell's options
+#: before the condensed method), which needs of the model only its internal forces,
+#: contact states and energy, and so works on the sector's reduction: 3 factorisations a
+#: step. (The condensed method reads the model's stiffness and dofs node by node, which
+#: the reduction's unknowns are not.)
+RING_OPTIONS = NewtonOptions(damping=1e-8, max_iterations=150, max_gap_change_mm=0.5)
 #: The disks' core, for the slide constraint: nodes within this fraction of the radius.
 _CORE = 0.5
 
@@ -623,8 +630,8 @@ def ring_pressure_ramp(fem: RingFem, pressures_mpa, options: NewtonOptions | Non
                        progress: bool = False, keep_fields: bool = True) -> RingCurve:
     """The ring under a pressure on its outer face, from rest through ``pressures_mpa``.
 
-    ``options``: default :data:`multiscale.fem.cell.CELL_OPTIONS` (the damped iteration)
-    with disks, plain Newton for the empty ring (a linear problem).
+    ``options``: default :data:`RING_OPTIONS` (the damped iteration) with disks, plain
+    Newton for the empty ring (a linear problem).
 
     Raises
     ------
@@ -635,7 +642,7 @@ def ring_pressure_ramp(fem: RingFem, pressures_mpa, options: NewtonOptions | Non
     """
     pressures = _pressures(pressures_mpa)
     if options is None:
-        options = CELL_OPTIONS if fem.setup.n_disks else NewtonOptions()
+        options = RING_OPTIONS if fem.setup.n_disks else NewtonOptions()
     model = fem.model
     unit = fem.pressure_forces(1.0)
     steps = np.arange(1, len(pressures) + 1, dtype=float)
