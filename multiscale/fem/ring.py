@@ -754,7 +754,7 @@ def _dem_forces(model, x) -> dict[str, float]:
 
 
 def dem_ring_ramp(diameter_mm: float, pressures_mpa, ring: Ring | None = None, stiffness=None,
-                  progress: bool = False) -> DemRingCurve:
+                  progress: bool = False, hinge_at_neck: bool = False) -> DemRingCurve:
     """The ring DEM with one disk of ``diameter_mm`` per cell (0: empty) along the
     pressures (a hydrostatic pressure on the outer wall, :class:`multiscale.ring.loads.Load`),
     from rest.
@@ -775,7 +775,8 @@ def dem_ring_ramp(diameter_mm: float, pressures_mpa, ring: Ring | None = None, s
     diameter = float(diameter_mm)
     fill = f"disk:{diameter!r}" if diameter > 0.0 else "empty"
     model = RingModel.build(ring, fill, stiffness=stiffness,
-                            as_built=AsBuilt(imperfection_mm=0.0, disk_clearance_mm=0.0))
+                            as_built=AsBuilt(imperfection_mm=0.0, disk_clearance_mm=0.0,
+                                             hinge_at_neck=hinge_at_neck))
     x0 = model.initial_state()
     if model.n_disks:
         centre = RingSetup(diameter_mm=diameter, ring=ring).disk_centre_mm
