@@ -118,3 +118,14 @@ def write_experiment(curve, out_dir, stem: str) -> list[Path]:
     if curve.fields is not None:
         files.append(write_fields(curve.fields, out / f"{stem}.pvd"))
     return files
+
+
+def write_curve(curve, out_dir, stem: str) -> list[Path]:
+    """``<stem>.csv`` (``curve.rows()``) and, if the curve kept its fields,
+    ``<stem>.pvd``, in ``out_dir`` (made if missing)."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    files = [write_csv_rows(out / f"{stem}.csv", curve.rows())]
+    if curve.fields is not None:
+        files.append(write_fields(curve.fields, out / f"{stem}.pvd"))
+    return files

@@ -792,14 +792,6 @@ def shear_ramp(cell: CellModel, shears_mm, pressure_mpa: float = 0.0, preload_st
 
 def write_cell(curve: CellCurve, out_dir, stem: str = "cell") -> list:
     """``<stem>.csv`` (the curve and every contact's force) and ``<stem>.pvd`` (fields)."""
-    from pathlib import Path
+    from multiscale.fem._output import write_curve
 
-    from multiscale.fem._output import write_fields
-    from multiscale.io.csv import write_csv_rows
-
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    files = [write_csv_rows(out / f"{stem}.csv", curve.rows())]
-    if curve.fields is not None:
-        files.append(write_fields(curve.fields, out / f"{stem}.pvd"))
-    return files
+    return write_curve(curve, out_dir, stem)

@@ -569,11 +569,10 @@ def _half_plane(gmsh, point, direction, reach):
     return _polygon(gmsh, [tuple(c) for c in corners], [None] * 4)[0]
 
 
-def _draw_cell(gmsh, vertices, wall_thickness, hinge, centres, radii, contact_points,
-               contact_size, grading, size, wall_size=None, hinge_size=None, mirror=None):
+def _cell_frame(gmsh, vertices, wall_thickness, hinge: Hinge, centres, radii):
+    """A cell's walls (each with its necks) fused with a hub at every vertex, and its
+    disks: ``(frame, disk tags)``."""
     occ = gmsh.model.occ
-    vertices = np.asarray(vertices)
-    hinge = Hinge(**hinge)
     walls = []
     for i in range(len(vertices)):
         a, b = vertices[i], vertices[(i + 1) % len(vertices)]
@@ -583,6 +582,15 @@ def _draw_cell(gmsh, vertices, wall_thickness, hinge, centres, radii, contact_po
     w = wall_thickness / 2.0
     hubs = [(2, occ.addDisk(x, y, 0.0, w, w)) for x, y in vertices]
     frame, _ = occ.fuse(walls[:1], walls[1:] + hubs)
+    return frame, disks
+
+
+def _draw_cell(gmsh, vertices, wall_thickness, hinge, centres, radii, contact_points,
+               contact_size, grading, size, wall_size=None, hinge_size=None, mirror=None):
+    occ = gmsh.model.occ
+    vertices = np.asarray(vertices)
+    hinge = Hinge(**hinge)
+    frame, disks = _cell_frame(gmsh, vertices, wall_thickness, hinge, centres, radii)
     kept = {k: [tag] for k, tag in enumerate(disks)}
     if mirror is not None:  # keep the half on the left of the axis
         reach = 4.0 * float(np.ptp(vertices, axis=0).max()) + 4.0 * float(np.abs(vertices).max())
@@ -700,15 +708,7 @@ def _draw_ring_sector(gmsh, vertices, wall_thickness, hinge, centres, radii, con
     occ = gmsh.model.occ
     vertices = np.asarray(vertices)
     hinge = Hinge(**hinge)
-    walls = []
-    for i in range(len(vertices)):
-        a, b = vertices[i], vertices[(i + 1) % len(vertices)]
-        outline = hinge.wall_outline(wall_thickness, float(np.linalg.norm(b - a)))
-        walls.append((2, outline.placed(a, b).to_occ(occ)[0]))
-    disks = [occ.addDisk(x, y, 0.0, r, r) for (x, y), r in zip(centres, radii, strict=True)]
-    w = wall_thickness / 2.0
-    hubs = [(2, occ.addDisk(x, y, 0.0, w, w)) for x, y in vertices]
-    frame, _ = occ.fuse(walls[:1], walls[1:] + hubs)
+    frame, disks = _cell_frame(gmsh, vertices, wall_thickness, hinge, centres, radii)
     axis = np.array([math.cos(half_angle), math.sin(half_angle)])
     reach = 4.0 * float(np.abs(vertices).max())
     boxes = [_half_plane(gmsh, (0.0, 0.0), (1.0, 0.0), reach),

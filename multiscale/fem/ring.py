@@ -674,17 +674,9 @@ def ring_pressure_ramp(fem: RingFem, pressures_mpa, options: NewtonOptions | Non
 
 def write_ring(curve: RingCurve, out_dir, stem: str = "ring") -> list:
     """``<stem>.csv`` (the curve, B and every contact's force) and ``<stem>.pvd``."""
-    from pathlib import Path
+    from multiscale.fem._output import write_curve
 
-    from multiscale.fem._output import write_fields
-    from multiscale.io.csv import write_csv_rows
-
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    files = [write_csv_rows(out / f"{stem}.csv", curve.rows())]
-    if curve.fields is not None:
-        files.append(write_fields(curve.fields, out / f"{stem}.pvd"))
-    return files
+    return write_curve(curve, out_dir, stem)
 
 
 # ------------------------------------------------------------------ the DEM

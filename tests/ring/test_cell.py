@@ -37,6 +37,18 @@ def test_only_cell_zero_moves_and_its_corner_hubs_are_held(empty):
     assert set(ring.cell_nodes[0]) - set(empty.corner_nodes) <= set(free.tolist())
 
 
+def _assert_one_neck_turns(cell, pivot, node, psi=0.01):
+    """Turning ``node`` about ``pivot`` by psi costs the hinges 1/2 k_theta psi^2."""
+    model = cell.model
+    x = model.initial_state()
+    c, s = np.cos(psi), np.sin(psi)
+    d = x[node] - x[pivot]
+    x[node] = x[pivot] + np.array([c * d[0] - s * d[1], s * d[0] + c * d[1]])
+    parts = model.energy_and_forces(x, cell.load(0.0))[1]
+    k = model.stiffness.k_theta_nmm_per_rad
+    assert parts[kern.HINGE] == pytest.approx(0.5 * k * psi**2, rel=1e-9)
+
+
 def test_a_wall_end_turns_against_a_clamped_hub_through_one_neck(empty):
     """Turning the first segment of the inner wall about its corner hub by psi costs the
     hinges 1/2 k_theta psi^2 exactly (one neck to a hub that does not turn), where the
@@ -48,14 +60,7 @@ def test_a_wall_end_turns_against_a_clamped_hub_through_one_neck(empty):
     chain = model.structure.wall_nodes[w]
     hub, first = int(chain[0]), int(chain[1])
     assert hub in empty.corner_nodes
-    x = model.initial_state()
-    psi = 0.01
-    c, s = np.cos(psi), np.sin(psi)
-    d = x[first] - x[hub]
-    x[first] = x[hub] + np.array([c * d[0] - s * d[1], s * d[0] + c * d[1]])
-    parts = model.energy_and_forces(x, empty.load(0.0))[1]
-    k = model.stiffness.k_theta_nmm_per_rad
-    assert parts[kern.HINGE] == pytest.approx(0.5 * k * psi**2, rel=1e-9)
+    _assert_one_neck_turns(empty, hub, first)
 
 
 def test_with_printed_necks_a_wall_turns_at_its_neck_against_the_clamped_hub(empty_necks):
@@ -68,14 +73,7 @@ def test_with_printed_necks_a_wall_turns_at_its_neck_against_the_clamped_hub(emp
     hub, stub, beyond = (int(n) for n in chain[:3])
     assert hub in cell.corner_nodes and hub in cell.fixed_nodes
     assert stub not in cell.fixed_nodes
-    x = model.initial_state()
-    psi = 0.01
-    c, s = np.cos(psi), np.sin(psi)
-    d = x[beyond] - x[stub]
-    x[beyond] = x[stub] + np.array([c * d[0] - s * d[1], s * d[0] + c * d[1]])
-    parts = model.energy_and_forces(x, cell.load(0.0))[1]
-    k = model.stiffness.k_theta_nmm_per_rad
-    assert parts[kern.HINGE] == pytest.approx(0.5 * k * psi**2, rel=1e-9)
+    _assert_one_neck_turns(cell, stub, beyond)
 
 
 @pytest.mark.parametrize("which", ["empty", "empty_necks"])
