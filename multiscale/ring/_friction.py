@@ -64,6 +64,7 @@ from multiscale.dem.potentials import (
     repulsive_contact,
     repulsive_stiffness,
 )
+from multiscale.ring._wall_contact import merged_wall_overlaps
 
 
 @njit(cache=True, inline="always")
@@ -111,7 +112,7 @@ def _spring_start(start, c, distance, length, eps, alpha, kappa):
 
 @njit(cache=True)
 def contact_start(x0, n_nodes, radii, half_t, bonds, pp, eps_pp, alpha_pp, pw, eps_pw,
-                  alpha_pw, kappa):
+                  alpha_pw, kappa, pw_group, n_groups):
     """``(start_pp (P, 2), start_pw (Q, 2))``: every candidate contact's tangential
     stiffness and normal force at the step's start ``x0``, rows ``(k_t, F_n^0)``, or
     ``(-1, 0)`` where the pair does not touch there.
@@ -127,11 +128,19 @@ def contact_start(x0, n_nodes, radii, half_t, bonds, pp, eps_pp, alpha_pp, pw, e
         d0y = x0[j, 1] - x0[k, 1]
         r0 = np.sqrt(d0x * d0x + d0y * d0y)
         _spring_start(start_pp, c, r0, radii[p] + radii[q], eps_pp[c], alpha_pp, kappa)
+    # a disk's contacts with one wall merged: each pair's share of the wall's contact
+    every = np.arange(pw.shape[0])
+    xi_w, share_w, _carrier = merged_wall_overlaps(x0, n_nodes, radii, half_t, bonds, pw,
+                                                   every, pw_group, n_groups)
     start_pw = np.empty((pw.shape[0], 2))
     for c in range(pw.shape[0]):
-        d_ = pw[c, 0]
-        gap0 = disk_wall(x0, n_nodes + d_, x0, bonds, pw[c, 1], half_t)[6]
-        _spring_start(start_pw, c, gap0, radii[d_], eps_pw[c], alpha_pw, kappa)
+        if xi_w[c] == 0.0:
+            start_pw[c, 0] = -1.0
+            start_pw[c, 1] = 0.0
+            continue
+        rad = radii[pw[c, 0]]
+        start_pw[c, 0] = kappa * repulsive_stiffness(xi_w[c], eps_pw[c], rad, alpha_pw) * share_w[c]
+        start_pw[c, 1] = repulsive_contact(xi_w[c], eps_pw[c], rad, alpha_pw)[1] * share_w[c]
     return start_pp, start_pw
 
 
@@ -216,7 +225,7 @@ def disk_disk_friction(x, f, c, j, k, p, q, dx, dy, r, sigma, fn, rot0, mu_pp, x
 def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha_pp,
                     pw, pw_live, eps_pw, alpha_pw, mu_pp, mu_pw, kappa, x0, ut_pp, ut_pw,
                     sub_cap, sub_k, anchor, start_pp, start_pw, contacts, update, new_ut_pp,
-                    new_ut_pw, new_anchor):
+                    new_ut_pw, new_anchor, pw_group, n_groups):
     """Friction forces at ``x`` added to ``f``; returns ``(stored energy, dissipation)``.
 
     Parameters
@@ -243,6 +252,9 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
     update : bool
         Write the elastic elongations at ``x`` into ``new_ut_pp``, ``new_ut_pw``,
         ``new_anchor`` (the history of the next step).
+    pw_group, n_groups
+        The disk-wall pairs' ``(disk, wall)`` index
+        (:func:`multiscale.ring._wall_contact.merged_wall_overlaps`).
     """
     stored = 0.0
     dissipated = 0.0
@@ -265,6 +277,8 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
             stored += e
             dissipated += lost
     if mu_pw > 0.0 and contacts:
+        xi_w, share_w, _carrier = merged_wall_overlaps(x, n_nodes, radii, half_t, bonds, pw,
+                                                       pw_live, pw_group, n_groups)
         for t in range(pw_live.shape[0]):
             c = pw_live[t]
             d_ = pw[c, 0]
@@ -272,8 +286,8 @@ def friction_forces(x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha
             a, b, s, dx, dy, dist, gap = disk_wall(x, j, x, bonds, pw[c, 1], half_t)
             rad = radii[d_]
             fn = 0.0
-            if gap < rad:
-                fn = repulsive_contact(1.0 - gap / rad, eps_pw[c], rad, alpha_pw)[1]
+            if xi_w[t] > 0.0:
+                fn = repulsive_contact(xi_w[t], eps_pw[c], rad, alpha_pw)[1] * share_w[t]
             e, lost = disk_wall_friction(x, f, c, j, d_, a, b, s, dx, dy, dist, gap, fn, rot0,
                                          radii, half_t, mu_pw, x0, ut_pw, start_pw, update,
                                          new_ut_pw)

@@ -40,7 +40,7 @@ from multiscale.dem.potentials import (
     repulsive_contact,
 )
 from multiscale.ring._friction import disk_disk_friction, disk_wall_friction, friction_forces
-from multiscale.ring._wall_contact import wall_contact_energy
+from multiscale.ring._wall_contact import merged_wall_overlaps, wall_contact_energy
 
 # indices of the energy parts (the stored ones first, then the loads' potentials); the
 # buffer has two more entries: the Verlet flag and the friction's dissipation
@@ -107,7 +107,8 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
                        ww, k_ww, wall_t, x_ref, max_move2,
                        outer, p_h, tension, load_nodes, load_forces, load_ref,
                        slide_nodes, slide_dirs, free, parts, rot0, mu_pp, mu_pw, kappa, x0,
-                       ut_pp, ut_pw, sub_cap, sub_k, anchor, start_pp, start_pw, hull_order):
+                       ut_pp, ut_pw, sub_cap, sub_k, anchor, start_pp, start_pw, hull_order,
+                       pw_group, n_groups):
     """Energy of the ring at ``x``; forces added to ``f`` (give zeros), parts into ``parts``.
 
     After ``x, f`` come the fields of a :class:`RingSystem`, in order: this is the
@@ -145,6 +146,10 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
     hull_order : (M,) int
         Scratch: the outer nodes sorted along x at the last evaluation, which the cord's
         convex hull sorts again from (:func:`convex_hull`; empty: sorted afresh).
+    pw_group : (Q,) int, n_groups
+        Each pair's ``(disk, wall)`` index: a disk's overlaps with the segments of one
+        wall are one contact (:func:`multiscale.ring._wall_contact.merged_wall_overlaps`;
+        empty: every pair its own contact).
 
     If a wall node or disk is farther than ``sqrt(max_move2)`` from ``x_ref`` the lists
     may miss a contact: the forces are left at zero, ``parts[REBUILD]`` is set and
@@ -231,17 +236,21 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
             f[k, 0] -= g * dx
             f[k, 1] -= g * dy
     # disk-wall contacts (and their tangential springs)
+    # one contact per disk and wall: its segments' overlaps merged
+    xi_w, share_w, carrier_w = merged_wall_overlaps(x, n_nodes, radii, half_t, bonds, pw,
+                                                    pw_live, pw_group, n_groups)
     for t in range(pw_live.shape[0]):
+        if xi_w[t] == 0.0:
+            continue
         c = pw_live[t]
         d_ = pw[c, 0]
         j = n_nodes + d_
         # the walls' nodes and the disks are rows of the same array x
         a, b, s, dx, dy, dist, gap = disk_wall(x, j, x, bonds, pw[c, 1], half_t)
-        if gap >= radii[d_]:
-            continue
-        xi = 1.0 - gap / radii[d_]
-        e, g = repulsive_contact(xi, eps_pw[c], radii[d_], alpha_pw)
-        parts[CONTACT] += e
+        e, g = repulsive_contact(xi_w[t], eps_pw[c], radii[d_], alpha_pw)
+        if carrier_w[t]:
+            parts[CONTACT] += e
+        g *= share_w[t]
         if mu_pw > 0.0:
             e, lost = disk_wall_friction(x, f, c, j, d_, a, b, s, dx, dy, dist, gap, g, rot0,
                                          radii, half_t, mu_pw, x0, ut_pw, start_pw, False,
@@ -259,7 +268,7 @@ def ring_energy_forces(x, f, n_nodes, bonds, rest, k_bond, joints, theta0, k_joi
         e, lost = friction_forces(
             x, f, n_nodes, rot0, radii, half_t, bonds, pp, eps_pp, alpha_pp, pw, pw_live,
             eps_pw, alpha_pw, mu_pp, mu_pw, kappa, x0, ut_pp, ut_pw, sub_cap, sub_k, anchor,
-            start_pp, start_pw, False, False, ut_pp, ut_pw, anchor)
+            start_pp, start_pw, False, False, ut_pp, ut_pw, anchor, pw_group, n_groups)
         parts[FRICTION] += e
         parts[DISSIPATED] += lost
     # hydrostatic pressure: P h A_out
@@ -374,6 +383,9 @@ class RingSystem(NamedTuple):
     start_pw: np.ndarray = _NONE2
     # the cord's hull: the outer nodes' order along x at the last evaluation (a cache)
     hull_order: np.ndarray = _NO_ORDER
+    # a disk's contacts with the segments of one wall merged (empty: none merged)
+    pw_group: np.ndarray = _NO_ORDER
+    n_groups: int = 0
 
 
 @njit(cache=True)

@@ -37,7 +37,8 @@ from numba import njit
 
 from multiscale.dem.potentials import add_wall_force, disk_wall
 
-__all__ = ["closest_node_segment", "live_disk_walls", "wall_contact_energy", "wall_pairs"]
+__all__ = ["WALL_MERGE_Q", "closest_node_segment", "live_disk_walls", "merged_wall_overlaps",
+           "wall_contact_energy", "wall_pairs"]
 
 
 @njit(cache=True, inline="always")
@@ -129,3 +130,77 @@ def live_disk_walls(x, n_nodes, bonds, pw, radii, half_t, skin):
             out[m] = c
             m += 1
     return out[:m].copy()
+
+
+#: Exponent of the q-norm in which a disk's overlaps with the segments of one wall add up
+#: (:func:`merged_wall_overlaps`): on a wall's node the contact law is over-counted by at
+#: most :math:`2^{\alpha/q}` (2.2 % for a linear spring, 2.7 % for Hertz's 2.5), where
+#: the two segments' own contacts gave twice the law.
+WALL_MERGE_Q = 64.0
+
+
+@njit(cache=True)
+def merged_wall_overlaps(x, n_nodes, radii, half_t, bonds, pw, live, group, n_groups):
+    r"""The disk-wall overlaps of the pairs ``pw[live]``, one contact per disk and wall.
+
+    A wall is a chain of segments, and a disk pressed on it near a node between two
+    segments overlaps both by nearly the same amount: counted as two contacts, the disk
+    feels twice the law there (on a straight wall, or one bent round the disk). The
+    overlaps :math:`\xi_i` of a disk with the segments of one wall (``group``: the pairs'
+    ``(disk, wall)`` index, ``n_groups`` of them; empty: every pair its own) are one
+    contact of overlap
+
+    .. math::
+
+        \xi = \Big(\sum_i \xi_i^{\,q}\Big)^{1/q}, \qquad
+        F_i = U'(\xi)\,\frac{\partial\xi}{\partial\xi_i}
+            = U'(\xi)\,(\xi_i/\xi)^{q-1}
+
+    (:data:`WALL_MERGE_Q`): exactly the pair's own overlap where only one segment
+    touches (bit for bit), smooth where a second starts to touch (its share grows as
+    :math:`\xi_i^{q-1}`), and the energy :math:`U(\xi)` is counted once. Keeping only
+    the nearest segment would be exact on a straight wall but jumps where the wall bends
+    round the disk: FIRE cannot settle on that tie. Walls of different ring bonds (a
+    cell's corner) stay separate contacts.
+
+    Returns ``(xi, share, carrier)`` per live pair: the wall's overlap (0: the pair does
+    not touch), the pair's share :math:`(\xi_i/\xi)^{q-1}` of the normal force, and
+    whether it is the first touching pair of its wall (the one that carries the energy).
+    """
+    n = live.shape[0]
+    own = np.zeros(n)
+    xi = np.zeros(n)
+    share = np.zeros(n)
+    carrier = np.zeros(n, dtype=np.bool_)
+    merge = group.shape[0] > 0
+    top = np.zeros(n_groups if merge else 0)
+    for t in range(n):
+        c = live[t]
+        d = pw[c, 0]
+        gap = disk_wall(x, n_nodes + d, x, bonds, pw[c, 1], half_t)[6]
+        if gap < radii[d]:
+            own[t] = 1.0 - gap / radii[d]
+            if merge and own[t] > top[group[c]]:
+                top[group[c]] = own[t]
+    if not merge:
+        for t in range(n):
+            if own[t] > 0.0:
+                xi[t] = own[t]
+                share[t] = 1.0
+                carrier[t] = True
+        return xi, share, carrier
+    total = np.zeros(n_groups)
+    for t in range(n):
+        if own[t] > 0.0:
+            g = group[live[t]]
+            total[g] += (own[t] / top[g]) ** WALL_MERGE_Q
+    seen = np.zeros(n_groups, dtype=np.bool_)
+    for t in range(n):
+        if own[t] > 0.0:
+            g = group[live[t]]
+            # one touching segment: total is exactly 1, xi the pair's own overlap
+            xi[t] = top[g] if total[g] == 1.0 else top[g] * total[g] ** (1.0 / WALL_MERGE_Q)
+            share[t] = 1.0 if own[t] == xi[t] else (own[t] / xi[t]) ** (WALL_MERGE_Q - 1.0)
+            carrier[t] = not seen[g]
+            seen[g] = True
+    return xi, share, carrier

@@ -242,5 +242,5 @@ def advance(model: RingModel, x, history: FrictionState) -> tuple[FrictionState,
         np.arange(len(a["pw"]), dtype=np.int64), a["eps_pw"],
         float(st.disk_wall_alpha), s["mu_pp"], s["mu_pw"], s["kappa"], s["x0"],
         s["ut_pp"], s["ut_pw"], s["sub_cap"], s["sub_k"], s["anchor"], s["start_pp"],
-        s["start_pw"], True, True, ut_pp, ut_pw, anchor)
+        s["start_pw"], True, True, ut_pp, ut_pw, anchor, a["pw_group"], a["n_groups"])
     return FrictionState(x.copy(), ut_pp, ut_pw, anchor), float(lost)

@@ -43,7 +43,7 @@ from multiscale.geometry import Ring
 from multiscale.geometry.polygon import polygon_area
 from multiscale.ring import _friction
 from multiscale.ring import _kernels as kern
-from multiscale.ring._wall_contact import live_disk_walls, wall_pairs
+from multiscale.ring._wall_contact import live_disk_walls, merged_wall_overlaps, wall_pairs
 from multiscale.ring.checks import check_state, stale_lists_error, stiffness_matrix
 from multiscale.ring.fill import Fill, fill_disks, packing_on_cell
 from multiscale.ring.friction import Friction, FrictionState, weights_n
@@ -229,6 +229,9 @@ class RingModel:
         sigma = r[pp[:, 0]] + r[pp[:, 1]] if len(pp) else np.zeros(0)
         eps_pp = st.k_pp_n_per_mm * sigma**st.alpha
         eps_pw = st.k_pb_n_per_mm * r[pw[:, 0]] ** st.disk_wall_alpha if len(pw) else np.zeros(0)
+        # a disk's contacts with the segments of one wall are one contact
+        key = pw[:, 0] * ring.n_bonds + walls.segment_wall[pw[:, 1]]
+        pw_group = np.unique(key, return_inverse=True)[1].astype(np.int64).reshape(-1)
         loops = [np.asarray(loop, dtype=np.int64) for loop in walls.cell_loops]
         if len({len(loop) for loop in loops}) != 1:
             raise ParameterError("the cells' walls have different numbers of segments; use a "
@@ -237,7 +240,9 @@ class RingModel:
                     joints=joints, theta0=np.ascontiguousarray(walls.rest_angles),
                     k_joint=np.ascontiguousarray(k_joint), pp=pp,
                     eps_pp=np.ascontiguousarray(eps_pp), pw=pw,
-                    eps_pw=np.ascontiguousarray(eps_pw), loops=np.array(loops),
+                    eps_pw=np.ascontiguousarray(eps_pw), pw_group=pw_group,
+                    n_groups=int(pw_group.max()) + 1 if len(pw_group) else 0,
+                    loops=np.array(loops),
                     outer=np.ascontiguousarray(walls.outer_loop, dtype=np.int64),
                     radii=np.ascontiguousarray(r, dtype=float))
 
@@ -297,7 +302,7 @@ class RingModel:
         start_pp, start_pw = _friction.contact_start(
             history.x, self.n_nodes, a["radii"], 0.5 * self.ring.wall_thickness, a["bonds"],
             a["pp"], a["eps_pp"], float(st.alpha), a["pw"], a["eps_pw"],
-            float(st.disk_wall_alpha), fr.kappa)
+            float(st.disk_wall_alpha), fr.kappa, a["pw_group"], a["n_groups"])
         return dict(rot0=self.rotation_row, mu_pp=fr.mu_pp, mu_pw=fr.mu_pw, kappa=fr.kappa,
                     x0=history.x, ut_pp=history.ut_pp, ut_pw=history.ut_pw,
                     sub_cap=cap, sub_k=k, anchor=history.anchor, start_pp=start_pp,
@@ -336,7 +341,7 @@ class RingModel:
             np.zeros(kern.PARTS_BUFFER), int(fr["rot0"]), float(fr["mu_pp"]),
             float(fr["mu_pw"]), float(fr["kappa"]), fr["x0"], fr["ut_pp"], fr["ut_pw"],
             fr["sub_cap"], fr["sub_k"], fr["anchor"], fr["start_pp"], fr["start_pw"],
-            np.arange(len(a["outer"]), dtype=np.int64))
+            np.arange(len(a["outer"]), dtype=np.int64), a["pw_group"], a["n_groups"])
 
     # ------------------------------------------------------------ energies
     def energy_and_forces(self, x, load: KernelLoad = NO_LOAD,
@@ -491,10 +496,13 @@ class RingModel:
             c = ends_a + s[:, None] * e
             d = p - c
             dist = np.hypot(d[:, 0], d[:, 1])
-            gap = dist - 0.5 * self.ring.wall_thickness
             rr = r[pw[:, 0]]
-            xi = np.clip(1.0 - gap / rr, 0.0, None)
-            force = a["eps_pw"] / rr * xi ** (st.disk_wall_alpha - 1.0)
+            # a disk's contacts with one wall merged, each pair with its share
+            xi, share, _carrier = merged_wall_overlaps(
+                np.ascontiguousarray(x), self.n_nodes, r, 0.5 * self.ring.wall_thickness,
+                a["bonds"], pw, np.arange(len(pw), dtype=np.int64), a["pw_group"],
+                a["n_groups"])
+            force = a["eps_pw"] / rr * xi ** (st.disk_wall_alpha - 1.0) * share
             on = (xi > 0) & (force > threshold_n)
             normal = d / np.where(dist > 0, dist, 1.0)[:, None]
             out["pw"], out["pw_force"] = pw[on], force[on]

@@ -303,18 +303,104 @@ def test_fem_and_dem_give_the_same_force_for_a_disk_between_two_walls(calibratio
     assert error.max() <= fit["power_max_rel_error"] * (1.0 + 1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason="ring DEM bug: a disk pressed on a straight wall at "
-                   "the node between two of its segments is pushed by both segments, with the "
-                   "whole overlap each (twice the contact law); with the default 10 mm "
-                   "segments a disk centred on a cell's axis sits on such nodes of the inner "
-                   "wall and the outer wall's middle chord")
 def test_a_disk_at_a_joint_of_a_walls_segments_is_pushed_once():
+    """On the node between two segments of a straight wall both segments touch the disk
+    with the whole overlap; merged into one contact (the q-norm of
+    :func:`multiscale.ring._wall_contact.merged_wall_overlaps`) the disk feels the law
+    once, over-counted by exactly 2^(2/q) for a linear spring (two equal overlaps), where
+    the segments' own contacts gave twice the law."""
+    from multiscale.ring._wall_contact import WALL_MERGE_Q
     from multiscale.ring.stiffness import Stiffness
 
     stiffness = Stiffness.default()  # linear springs: F = k_pb delta
     overlap = 1e-3
     dem = _dem_forces(Ring(), [overlap], stiffness, segment_length_mm=10.0)[0]
-    np.testing.assert_allclose(dem[:4], stiffness.k_pb_n_per_mm * overlap, rtol=1e-9)
+    assert dem[4] == 4  # two segments of each wall touch: they are still both listed
+    law = stiffness.k_pb_n_per_mm * overlap
+    np.testing.assert_allclose(dem[:4], law * 2.0 ** (2.0 / WALL_MERGE_Q), rtol=1e-9)
+    assert 2.0 ** (2.0 / WALL_MERGE_Q) < 1.025
+
+
+def _disk_beside_the_node(ring, overlap, shift_mm):
+    """The one-cell DEM with the disk of :func:`_dem_forces` moved ``shift_mm`` along the
+    walls (off the walls' nodes on the axis): the model, its state, the axis and the
+    walls' direction."""
+    from multiscale.ring.cell import one_cell
+    from multiscale.ring.stiffness import Stiffness
+
+    centre, gap, axis = _between_walls(ring)
+    along = np.array([-axis[1], axis[0]])
+    cell = one_cell([centre + shift_mm * along], [gap + 2.0 * overlap], ring=ring,
+                    stiffness=Stiffness.default(), segment_length_mm=10.0)
+    return cell.model, cell.model.initial_state(), axis, along
+
+
+def _outer_push(model, x, axis):
+    """The force of the disk on the outer wall's nodes along the axis, N."""
+    from multiscale.ring.loads import NO_LOAD
+
+    force = model.energy_and_forces(x, NO_LOAD)[2][: model.n_nodes] @ axis
+    beyond = (x[: model.n_nodes] - x[model.n_nodes]) @ axis > 0.0
+    return force[beyond].sum(), -force[~beyond].sum()
+
+
+def test_off_a_walls_node_the_merged_contact_is_the_segments_own():
+    """A disk 0.5 mm beside the node touches one segment of each wall (the neighbour only
+    at its end, 0.5 mm away: 0.25 / 45 mm farther than the 1 um overlap reaches): the
+    law, exactly. (At 1 mm the 45 mm disk meets the cell's side walls.)"""
+    from multiscale.ring.stiffness import Stiffness
+
+    overlap = 1e-3
+    model, x, axis, _ = _disk_beside_the_node(Ring(), overlap, 0.5)
+    law = Stiffness.default().k_pb_n_per_mm * overlap
+    np.testing.assert_allclose(_outer_push(model, x, axis), law, rtol=1e-9)
+    assert len(model.contacts(x)["pw"]) == 2
+
+
+@pytest.mark.parametrize("shift_mm", [0.0, 0.004, 0.01, 0.03])
+def test_the_merged_wall_contact_is_minus_the_gradient_of_its_energy(shift_mm):
+    """Where both segments share the disk (within about sqrt(2 R delta / q) = 0.04 mm of
+    the node) the forces are still minus the gradient of the energy: central
+    differences of the energy along the walls and across them, against the kernel's
+    force on the disk."""
+    from multiscale.ring.loads import NO_LOAD
+
+    model, x, axis, along = _disk_beside_the_node(Ring(), 2e-3, shift_mm)
+    row = model.n_nodes
+    force = model.energy_and_forces(x, NO_LOAD)[2][row]
+    h = 1e-5
+    for direction in (along, axis):
+        plus, minus = x.copy(), x.copy()
+        plus[row] += h * direction
+        minus[row] -= h * direction
+        slope = (model.energy_and_forces(plus, NO_LOAD)[0]
+                 - model.energy_and_forces(minus, NO_LOAD)[0]) / (2.0 * h)
+        # the difference's error is the energy's round-off over 2h: the gap (22 mm, from
+        # coordinates of ~100 mm) to 1e-14 mm, times the contact's force (2 x 9 N), is
+        # 2e-13 N mm, over 2e-5 mm 1e-8 N; the truncation (h^2 / 6 times the third
+        # derivative) is far below
+        np.testing.assert_allclose(force @ direction, -slope, rtol=0.0, atol=3e-8)
+
+
+def test_the_merged_wall_contact_is_smooth_across_a_node():
+    """Sliding the disk across the node the push on the wall rises smoothly from the law
+    beside it to 2^(2/q) of it on the node, and never below the law."""
+    from multiscale.ring._wall_contact import WALL_MERGE_Q
+    from multiscale.ring.stiffness import Stiffness
+
+    overlap = 2e-3
+    law = Stiffness.default().k_pb_n_per_mm * overlap
+    pushes = []
+    for shift in np.linspace(-0.2, 0.2, 81):
+        model, x, axis, _ = _disk_beside_the_node(Ring(), overlap, shift)
+        pushes.append(_outer_push(model, x, axis)[0] / law)
+    pushes = np.array(pushes)
+    top = 2.0 ** (2.0 / WALL_MERGE_Q)
+    assert pushes.max() == pytest.approx(top, rel=1e-9)
+    np.testing.assert_allclose(pushes[[0, -1]], 1.0, rtol=1e-9)
+    assert np.all(pushes >= 1.0 - 1e-9)
+    # steps of 5 um against a blend some 40 um wide: none jumps by much of the rise
+    assert np.abs(np.diff(pushes)).max() < 0.3 * (top - 1.0)
 
 
 # ------------------------------------------------------------------ mesh refinement

@@ -60,7 +60,7 @@ def _from(system, x0, ut_pw):
     s = system
     start_pp, start_pw = contact_start(x0, s.n_nodes, s.radii, s.half_t, s.bonds, s.pp,
                                        s.eps_pp, s.alpha_pp, s.pw, s.eps_pw, s.alpha_pw,
-                                       s.kappa)
+                                       s.kappa, s.pw_group, s.n_groups)
     return s._replace(x0=x0.copy(), ut_pw=s.ut_pw if ut_pw is None else ut_pw,
                       start_pp=start_pp, start_pw=start_pw)
 
@@ -84,7 +84,8 @@ def _update(system, x):
         system.bonds, system.pp, system.eps_pp, system.alpha_pp, system.pw, system.pw_live,
         system.eps_pw, system.alpha_pw, system.mu_pp, system.mu_pw, system.kappa, system.x0,
         system.ut_pp, system.ut_pw, system.sub_cap, system.sub_k, system.anchor,
-        system.start_pp, system.start_pw, True, True, system.ut_pp, new_pw, system.anchor)
+        system.start_pp, system.start_pw, True, True, system.ut_pp, new_pw, system.anchor,
+        system.pw_group, system.n_groups)
     return new_pw, stored, lost
 
 
@@ -187,7 +188,7 @@ def test_friction_forces_conserve_momentum_and_angular_momentum():
                     sy.eps_pp, sy.alpha_pp, sy.pw, sy.pw_live, sy.eps_pw, sy.alpha_pw, sy.mu_pp,
                     sy.mu_pw, sy.kappa, sy.x0, sy.ut_pp, sy.ut_pw, sy.sub_cap, sy.sub_k,
                     sy.anchor, sy.start_pp, sy.start_pw, True, False, sy.ut_pp, sy.ut_pw,
-                    sy.anchor)
+                    sy.anchor, sy.pw_group, sy.n_groups)
     n = model.n_nodes + model.n_disks
     arcs = f_fric[n:].reshape(-1)[: model.n_disks]
     assert np.abs(arcs).max() > 1.0  # the springs do pull
