@@ -289,6 +289,19 @@ class Model:
         pairings = [None] * len(self.contacts) if pairings is None else pairings
         return [c.evaluate(u, p) for c, p in zip(self.contacts, pairings, strict=True)]
 
+    @property
+    def frictional(self) -> bool:
+        """Whether a contact has Coulomb friction (``friction`` > 0)."""
+        return any(getattr(c, "friction", 0.0) > 0.0 for c in self.contacts)
+
+    def commit(self, states, u: np.ndarray) -> None:
+        """Make the converged ``states`` at ``u`` the contacts' slip history (friction;
+        a no-op for frictionless contacts)."""
+        for contact, state in zip(self.contacts, states, strict=True):
+            commit = getattr(contact, "commit", None)
+            if commit is not None:
+                commit(state, u)
+
     def pairings_hold(self, u: np.ndarray, pairings) -> bool:
         """Whether held ``pairings`` are still valid at ``u`` (``pairing_holds``)."""
         return all(c.pairing_holds(u, p) for c, p in zip(self.contacts, pairings, strict=True))
@@ -639,6 +652,9 @@ def solve(model: Model, loads, fixed_dofs, prescribed, external,
     -------
     list of StepResult, one per load.
 
+    With friction, every converged step (and sub-step of a cutback) commits the
+    contacts' slip history (:meth:`Model.commit`): the ramp is the load path.
+
     Raises
     ------
     ConvergenceError
@@ -654,6 +670,10 @@ def solve(model: Model, loads, fixed_dofs, prescribed, external,
     previous = float(start_load)
     before = None  # the converged (load, u) before ``previous``
     results = []
+    if model.frictional and options.damping > 0.0:
+        raise ParameterError("frictional contact needs undamped iterations (the damped "
+                             "iteration's merit is the energy, which friction does not "
+                             "have): use NewtonOptions(damping=0)")
     iterate = _levenberg_marquardt if options.damping > 0.0 else _newton
     if options.method == "condensed":
         condensation = Condensation(model, fixed, free,
@@ -690,6 +710,7 @@ def solve(model: Model, loads, fixed_dofs, prescribed, external,
                 continue
             before = (previous, u)
             u, previous = trial, target
+            model.commit(states, u)
             targets.pop()
         log.debug("load step %d (load %g): %d iterations, residual %.2e", index, load,
                   iterations, residual)
