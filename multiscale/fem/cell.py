@@ -8,9 +8,11 @@ The reference that the ring DEM's cell is checked against (DESIGN.md section 5):
   stress (:class:`~multiscale.fem.materials.Material`, PLA E = 3500 MPa, nu = 0.35 by
   default), linear elasticity (rotations stay below a few 1e-2 rad at the ring's
   pressures).
-- **Contacts**: frictionless penalty contact (:mod:`multiscale.fem.contact`, node to
-  segment), every disk with every disk it can reach and with the walls; the disk is
-  the slave (its boundary is refined at the contacts), and only the parts of two
+- **Contacts**: penalty contact (:mod:`multiscale.fem.contact`, node to segment),
+  frictionless by default, Coulomb penalty friction with ``CellSetup(friction=mu)``
+  (then the ramps run with plain Newton, :data:`FRICTION_OPTIONS`, which does not yet
+  converge on the N7 cell); every disk with every disk it can reach and with the
+  walls; the disk is the slave (its boundary is refined at the contacts), and only the parts of two
   bodies within ``reach_mm`` of each other are searched
   (:meth:`~multiscale.fem.contact.NodeToSegment.near`).
 - **Disks' rotation**: frictionless disks are free to turn about their centres (a
@@ -68,7 +70,7 @@ from multiscale._validate import (
 )
 from multiscale.errors import GeometryError, ParameterError
 from multiscale.fem import meshing
-from multiscale.fem.contact import DEFAULT_PENALTY, NodeToSegment
+from multiscale.fem.contact import DEFAULT_PENALTY, DEFAULT_TANGENTIAL_FACTOR, NodeToSegment
 from multiscale.fem.experiments import FieldFrames, _frames
 from multiscale.fem.materials import Material
 from multiscale.fem.solver import Model, NewtonOptions, Part, Timings, solve
@@ -76,6 +78,7 @@ from multiscale.geometry import Ring
 
 __all__ = [
     "CELL_OPTIONS",
+    "FRICTION_OPTIONS",
     "CellCurve",
     "CellModel",
     "CellSetup",
@@ -120,6 +123,13 @@ class CellSetup:
     symmetric : bool
         Mesh the half on one side of the cell's symmetry axis and reflect it (the disks
         must be symmetric); the discrete problem is then exactly symmetric.
+    friction : float
+        Coulomb's mu of every contact (>= 0; default 0, frictionless): the penalty
+        friction of :mod:`multiscale.fem.contact`, history carried along the ramp.
+    wall_friction : float or None
+        mu of the disk-wall contacts, if not ``friction``.
+    tangential_factor : float
+        kappa, the tangential penalty spring over the normal one.
 
     Raises
     ------
@@ -146,6 +156,9 @@ class CellSetup:
     reach_mm: float = 2.0
     tangent_margin_mm: float = 0.0
     symmetric: bool = False
+    friction: float = 0.0
+    wall_friction: float | None = None
+    tangential_factor: float = DEFAULT_TANGENTIAL_FACTOR
 
     def __post_init__(self):
         centres = np.asarray(self.centres_mm, dtype=float)
@@ -162,8 +175,15 @@ class CellSetup:
             object.__setattr__(self, name, positive_length(name, getattr(self, name)))
         object.__setattr__(self, "tangent_margin_mm",
                            nonnegative_length("tangent_margin_mm", self.tangent_margin_mm))
-        for name in ("penalty", "grading", "rotation_stiffness"):
+        for name in ("penalty", "grading", "rotation_stiffness", "tangential_factor"):
             object.__setattr__(self, name, positive(name, getattr(self, name)))
+        if self.wall_friction is None:
+            object.__setattr__(self, "wall_friction", self.friction)
+        for name in ("friction", "wall_friction"):
+            value = finite_number(name, getattr(self, name))
+            if value < 0.0:
+                raise ParameterError(f"{name} must be >= 0 (Coulomb's mu), got {value!r}")
+            object.__setattr__(self, name, value)
         if self.particle.plane != self.wall.plane:
             raise ParameterError("particle and wall must use the same plane idealisation, got "
                                  f"{self.particle.plane!r} and {self.wall.plane!r}")
@@ -546,7 +566,8 @@ def build_cell(setup: CellSetup, mesh_dir=None) -> CellModel:
                 continue
             contact = NodeToSegment.near(points, dofs, surfaces[j], surfaces[k], inside[k], e_p,
                                          h, n, setup.reach_mm, setup.penalty,
-                                         setup.tangent_margin_mm)
+                                         setup.tangent_margin_mm, setup.friction,
+                                         setup.tangential_factor)
             if contact is not None:
                 model.add_contact(contact)
                 contacts.append((j, k))
@@ -556,7 +577,8 @@ def build_cell(setup: CellSetup, mesh_dir=None) -> CellModel:
     for j in range(n_disks):
         contact = NodeToSegment.near(points, dofs, surfaces[j], wall_edges, wall_inside,
                                      min(e_p, e_w), h, n, setup.reach_mm, setup.penalty,
-                                         setup.tangent_margin_mm)
+                                     setup.tangent_margin_mm, setup.wall_friction,
+                                     setup.tangential_factor)
         if contact is not None:
             model.add_contact(contact)
             contacts.append((j, -1))
@@ -710,6 +732,19 @@ def _ramp(cell: CellModel, kind, pressures, shears, options, progress, keep_fiel
 #: damped Newton iteration it replaced, for comparison:
 #: ``NewtonOptions(damping=1e-8, max_iterations=150, max_gap_change_mm=0.5)``.
 CELL_OPTIONS = NewtonOptions(method="condensed", max_iterations=40)
+#: The cell's options with friction (``CellSetup.friction`` > 0): plain Newton, which
+#: alone carries the friction's unsymmetric tangent (the condensed method's small
+#: problem has normal gaps only), the first step by continuation in the penalty
+#: (:func:`_first_step`). It does not yet converge on the N7 cell (docs/fem.md).
+FRICTION_OPTIONS = NewtonOptions(max_iterations=60)
+
+
+def _options(cell, options):
+    """``options``, or the cell's default: :data:`CELL_OPTIONS` without friction,
+    :data:`FRICTION_OPTIONS` with it."""
+    if options is not None:
+        return options
+    return FRICTION_OPTIONS if cell.model.frictional else CELL_OPTIONS
 
 #: The penalty's scale in the stages of the first load step (continuation).
 _STAGES = (1e-4, 1e-3, 1e-2, 1e-1, 1.0)
@@ -762,7 +797,7 @@ def pressure_ramp(cell: CellModel, pressures_mpa, options: NewtonOptions | None 
     """
     pressures = _path("pressures_mpa", pressures_mpa, allow_negative=False)
     return _ramp(cell, "pressure", pressures, np.zeros_like(pressures),
-                 options or CELL_OPTIONS, progress, keep_fields)
+                 _options(cell, options), progress, keep_fields)
 
 
 def shear_ramp(cell: CellModel, shears_mm, pressure_mpa: float = 0.0, preload_steps: int = 4,
@@ -786,7 +821,7 @@ def shear_ramp(cell: CellModel, shears_mm, pressure_mpa: float = 0.0, preload_st
         shears = np.concatenate([np.zeros(len(pre)), shears])
     else:
         pressures = np.zeros(len(shears))
-    return _ramp(cell, "shear", pressures, shears, options or CELL_OPTIONS, progress,
+    return _ramp(cell, "shear", pressures, shears, _options(cell, options), progress,
                  keep_fields)
 
 

@@ -670,10 +670,11 @@ def solve(model: Model, loads, fixed_dofs, prescribed, external,
     previous = float(start_load)
     before = None  # the converged (load, u) before ``previous``
     results = []
-    if model.frictional and options.damping > 0.0:
-        raise ParameterError("frictional contact needs undamped iterations (the damped "
-                             "iteration's merit is the energy, which friction does not "
-                             "have): use NewtonOptions(damping=0)")
+    if model.frictional and (options.damping > 0.0 or options.method == "condensed"):
+        raise ParameterError("frictional contact needs plain Newton iterations, "
+                             "NewtonOptions(method='newton', damping=0): the damped "
+                             "iteration's merit is the energy, which friction does not have, "
+                             "and the condensed method's small problem has normal gaps only")
     iterate = _levenberg_marquardt if options.damping > 0.0 else _newton
     if options.method == "condensed":
         condensation = Condensation(model, fixed, free,

@@ -221,8 +221,42 @@ def test_friction_on_slave_and_master_sums_to_zero_and_slides_at_mu_n():
     assert tilt < 1e-3
 
 
-def test_friction_refuses_the_damped_iteration():
+@pytest.mark.parametrize("options", [NewtonOptions(damping=1e-8),
+                                     NewtonOptions(method="condensed")])
+def test_friction_refuses_the_damped_and_the_condensed_iterations(options):
     model, _, top = _plate_block(MU)
-    with pytest.raises(ParameterError, match="undamped"):
+    with pytest.raises(ParameterError, match="plain Newton"):
         solve(model, [1.0], [model.n_u], lambda load: np.zeros(1),
-              lambda load: np.zeros(model.n_dofs), NewtonOptions(damping=1e-8))
+              lambda load: np.zeros(model.n_dofs), options)
+
+
+COARSE = {"contact_size_mm": 0.1, "size_mm": 2.0, "wall_size_mm": 1.0, "hinge_size_mm": 0.2}
+
+
+def test_the_cell_with_mu_zero_is_the_frictionless_cell_bit_for_bit():
+    from multiscale.dem.packing import read_packings, shipped_packings
+    from multiscale.fem.cell import (
+        CELL_OPTIONS,
+        FRICTION_OPTIONS,
+        CellSetup,
+        _options,
+        build_cell,
+        pressure_ramp,
+    )
+
+    packing = read_packings(shipped_packings()["N7"])[0]
+    curves = []
+    for kwargs in ({}, {"friction": 0.0}):
+        cell = build_cell(CellSetup(packing.positions_mm, 2 * packing.radii_mm, **COARSE,
+                                    **kwargs))
+        assert _options(cell, None) is CELL_OPTIONS
+        curves.append(pressure_ramp(cell, [0.01], keep_fields=False))
+    for name in ("inward_displacement_mm", "cavity_area_mm2", "hub_reaction_n"):
+        np.testing.assert_array_equal(getattr(curves[0], name), getattr(curves[1], name))
+    for key, value in curves[0].contact_forces_n.items():
+        np.testing.assert_array_equal(value, curves[1].contact_forces_n[key])
+    frictional = CellSetup(packing.positions_mm, 2 * packing.radii_mm, friction=0.3)
+    assert frictional.wall_friction == 0.3
+    assert FRICTION_OPTIONS.method == "newton" and FRICTION_OPTIONS.damping == 0.0
+    with pytest.raises(ParameterError, match="wall_friction must be >= 0"):
+        CellSetup(packing.positions_mm, 2 * packing.radii_mm, wall_friction=-1.0)
