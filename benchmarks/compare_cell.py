@@ -7,6 +7,7 @@ the empty cell's outer wall at 0.0035 MPa (the hand estimate of docs/fem.md). Th
 on the coarse mesh of the tests unless ``--contact-size`` says otherwise.
 
     python benchmarks/compare_cell.py [--pressures 0.01 0.02] [--contact-size 0.1]
+                                      [--hinge-at-neck]
 
 Prints a table (the one in docs/fem.md) and the FEM's time and Newton iterations.
 """
@@ -24,10 +25,13 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--pressures", type=float, nargs="+", default=[0.01, 0.02])
     parser.add_argument("--contact-size", type=float, default=0.1)
+    parser.add_argument("--hinge-at-neck", action="store_true",
+                        help="the DEM's hinges at their printed necks (default: the nodes)")
     args = parser.parse_args()
     packing = read_packings(shipped_packings()["N7"])[0]
     result = validate_cell(packing.positions_mm, 2.0 * packing.radii_mm, args.pressures,
-                           mesh={**COARSE_MESH, "contact_size_mm": args.contact_size})
+                           mesh={**COARSE_MESH, "contact_size_mm": args.contact_size},
+                           hinge_at_neck=args.hinge_at_neck)
     print(f"FEM: {result.n_unknowns} unknowns, {result.fem_seconds:.1f} s, Newton iterations per "
           f"step {result.factorisations.tolist()}; DEM: {result.dem_seconds:.2f} s")
     header = " | ".join(f"P = {p:g} MPa FEM / DEM" for p in result.pressure_mpa)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 __all__ = ["register"]
 
 
@@ -39,13 +41,58 @@ def _disks(text: str):
     return packing.positions_mm, 2.0 * packing.radii_mm
 
 
+#: The ring's default ramp: 20 steps to 0.07 MPa (the cell's: 0.01 and 0.02 MPa).
+RING_PRESSURES = [round(0.0035 * k, 4) for k in range(1, 21)]
+
+
+def _ring_diameter(text: str) -> float:
+    """``--fill`` of ``--ring``: ``disk:D`` (one disk of D mm per cell) or ``empty``."""
+    from multiscale.errors import ParameterError
+    from multiscale.geometry import Ring
+
+    if text == "empty":
+        return 0.0
+    largest = Ring().largest_disk_diameter
+    try:
+        diameter = float(text[5:]) if text.startswith("disk:") else math.nan
+    except ValueError:
+        diameter = math.nan
+    if not 0.0 < diameter <= largest:
+        raise ParameterError(f"--ring --fill {text!r}: the ring FEM has one disk per cell: "
+                             f"give disk:D with 0 < D <= {largest:.3f} mm, or empty")
+    return diameter
+
+
+def _run_ring(args) -> int:
+    from multiscale.commands._common import start_message
+    from multiscale.fem.validate import check_pressures, ring_summary_text, validate_ring
+    from multiscale.io.paths import check_output_dir
+
+    out = check_output_dir(args.out)
+    pressures = check_pressures(RING_PRESSURES if args.pressures is None else args.pressures)
+    fill = "disk:45" if args.fill is None else args.fill
+    diameter = _ring_diameter(fill)
+    start_message(args, f"the ring ({fill}) under a {args.load}, {len(pressures)} steps, FEM "
+                        f"sector and DEM (hinges at the nodes and at the necks), into {out}",
+                  2.0 * len(pressures))
+    result = validate_ring(diameter, pressures, load=args.load, out_dir=out,
+                           progress=args.progress)
+    if not args.quiet:
+        print(ring_summary_text(result), end="")
+    return 0
+
+
 def _run(args) -> int:
     from multiscale.commands._common import start_message
     from multiscale.fem.validate import COARSE_MESH, check_pressures, summary_text, validate_cell
     from multiscale.io.paths import check_output_dir
 
+    if args.ring:
+        return _run_ring(args)
     out = check_output_dir(args.out)
-    pressures = check_pressures(args.pressures)  # before the start line: one line of error
+    # before the start line: one line of error
+    pressures = check_pressures([0.01, 0.02] if args.pressures is None else args.pressures)
+    args.fill = "N7" if args.fill is None else args.fill
     centres, diameters = _disks(args.fill)
     start_message(args, f"one cell with {len(diameters)} disks ({args.fill}) at "
                         f"{len(pressures)} pressures, FEM ({'fine' if args.fine else 'coarse'}"
@@ -69,11 +116,20 @@ def register(subparsers, common) -> None:
                     "contact), fem.pvd (displacement, von Mises stress, contact pressure) and "
                     "summary.md (the verdict against the targets: area change within 10 %, "
                     "load-bearing contact forces within 20 %).")
-    p.add_argument("--fill", default="N7",
+    p.add_argument("--fill", default=None,
                    help="N7 or N6 (the shipped packings; ':k' an entry) or disk:D (one disk "
-                        "of D mm on the cell's axis); default N7")
-    p.add_argument("--pressures", type=float, nargs="+", default=[0.01, 0.02],
-                   metavar="MPA", help="the pressures of the ramp (default 0.01 0.02)")
+                        "of D mm on the cell's axis); default N7. With --ring: disk:D (one "
+                        "disk per cell) or empty; default disk:45")
+    p.add_argument("--pressures", type=float, nargs="+", default=None,
+                   metavar="MPA", help="the pressures of the ramp (default 0.01 0.02; with "
+                                       "--ring 20 steps of 0.0035 to 0.07)")
+    p.add_argument("--ring", action="store_true",
+                   help="the whole ring with one disk per cell (or none) instead of one cell: "
+                        "the FEM's sector (exact by the ring's symmetry) against the ring DEM "
+                        "with its hinges at the nodes and at the necks; B within 10 %%")
+    p.add_argument("--load", choices=["cord", "pressure"], default="cord",
+                   help="with --ring: a cord round the ring (tension P R h; default) or a "
+                        "pressure on its outer face")
     p.add_argument("--fine", action="store_true",
                    help="the FEM's default mesh (41 thousand unknowns for N7; slow) instead "
                         "of the coarse one (27 thousand)")

@@ -15,10 +15,12 @@ r"""The whole ring with one disk per cell in the FEM, and the same ring in the D
   ``rotation_stiffness`` E h. In the symmetric state neither does work.
 - **Contacts**: frictionless penalty contact disk-wall, node to segment, disk slave,
   within ``reach_mm`` (:class:`multiscale.fem.contact.NodeToSegment`), as the cell.
-- **Load**: the DEM's bulk load as a pressure: a dead pressure P on the outer face of the
-  outer walls (hubs and notches included). (The DEM's hydrostatic load acts on the outer
-  wall's centre-line, 1 mm inside that face; its cord acts at the outer nodes only,
-  ``P = T f/(R h)``.)
+- **Load**: the DEM's bulk loads: a dead pressure P on the outer face of the outer walls
+  (hubs and notches included; the DEM's hydrostatic load acts on the outer wall's
+  centre-line, 1 mm inside that face), or a cord round the convex hull of the outer face
+  (:meth:`RingFem.nodal_cord_forces`: it touches only the hubs' outermost faces, as the
+  DEM's touches only the outer nodes), of tension T = P R h for the equivalent pressure
+  P (the DEM's ``P = T f/(R h)`` with f = 1).
 - **Symmetry**: ``full=False`` (the default) solves the ring's fundamental domain: one
   sector (cell 0 between its radial walls' centre-lines,
   :func:`multiscale.fem.meshing.ring_sector`, a mirrored mesh) whose displacements are
@@ -264,10 +266,73 @@ class RingFem:
 
     def pressure_forces(self, pressure_mpa: float) -> np.ndarray:
         """The same as the model's load vector (n_dofs,) (the sector's: T^T f), N."""
+        return self._load_vector(self.nodal_pressure_forces(pressure_mpa))
+
+    def _load_vector(self, nodal: np.ndarray) -> np.ndarray:
         full = self.sector_model
         f = np.zeros(full.n_dofs)
-        f[full.nodal_dofs.T] = self.nodal_pressure_forces(pressure_mpa)
+        f[full.nodal_dofs.T] = nodal
         return self.model.transform.T @ f if isinstance(self.model, _Reduced) else f
+
+    def nodal_cord_forces(self, tension_n: float) -> np.ndarray:
+        r"""Forces (n_nodes, 2) of a cord of tension ``tension_n`` round the ring (dead
+        load), N.
+
+        The cord is taut round the convex hull of the outer face, the hub faces the
+        outermost points: at each hull vertex :math:`x_k` it pulls towards both its
+        neighbours, :math:`F_k = T(\hat e_{k-1} + \hat e_{k+1})` (minus the gradient of
+        T times the hull's perimeter, as the DEM's cord), and nowhere else. Where the
+        cord wraps a rounded hub over several mesh nodes this is the pressure
+        :math:`T/\rho` of a cord on a curve of radius :math:`\rho`. The sector's hull
+        is that of its outer face and its two neighbours' (rotated copies); a vertex on
+        a cut (the radial walls' centre-lines, where the outer hubs are halved) is
+        shared with the neighbour, and gets half its force.
+        """
+        tension = float(tension_n)
+        p = self.model.points
+        outer = np.unique(self.face_edges)
+        n = self.setup.ring.n_cells
+        copies = [0.0] if self.setup.full else [-2.0 * math.pi / n, 0.0, 2.0 * math.pi / n]
+        cloud = np.vstack([p[outer] @ _rotation(a).T for a in copies])
+        own = np.zeros(len(cloud), dtype=bool)
+        own[len(outer) * copies.index(0.0): len(outer) * (copies.index(0.0) + 1)] = True
+        # the cut nodes appear twice (a node and its neighbour's image): one hull vertex
+        _, first, index = np.unique(np.round(cloud, 9), axis=0, return_index=True,
+                                    return_inverse=True)
+        from scipy.spatial import ConvexHull
+
+        hull = ConvexHull(cloud[first]).vertices  # counter-clockwise
+        x = cloud[first][hull]
+        to_prev = np.roll(x, 1, axis=0) - x
+        to_next = np.roll(x, -1, axis=0) - x
+        force = tension * (to_prev / np.linalg.norm(to_prev, axis=1)[:, None]
+                           + to_next / np.linalg.norm(to_next, axis=1)[:, None])
+        at = np.full(len(first), -1)
+        at[hull] = np.arange(len(hull))
+        out = np.zeros((len(p), 2))
+        if not self.setup.full:
+            ray = np.array([math.cos(2.0 * math.pi / n), math.sin(2.0 * math.pi / n)])
+            cut = (np.abs(p[outer, 1]) < 1e-6) | (
+                np.abs(ray[0] * p[outer, 1] - ray[1] * p[outer, 0]) < 1e-6)
+        else:
+            cut = np.zeros(len(outer), dtype=bool)
+        for k, node in enumerate(outer):
+            row = len(outer) * copies.index(0.0) + k
+            vertex = at[index[row]]
+            if own[row] and vertex >= 0:
+                out[node] = force[vertex] * (0.5 if cut[k] else 1.0)
+        return out
+
+    def cord_forces(self, tension_n: float) -> np.ndarray:
+        """:meth:`nodal_cord_forces` as the model's load vector (n_dofs,), N."""
+        return self._load_vector(self.nodal_cord_forces(tension_n))
+
+    def cord_tension_n(self, pressure_mpa: float) -> float:
+        """The tension whose equivalent pressure is ``pressure_mpa``: T = P R h, R the
+        ring's outer radius (the DEM's :math:`P = T f/(R h)` with f = 1, the cord on
+        every outer wall), N."""
+        ring = self.setup.ring
+        return float(pressure_mpa) * float(ring.outer_radius) * float(ring.height)
 
     def cavity_area(self, u: np.ndarray | None = None) -> float:
         """Area inside the ring's inner boundary (displaced by ``u``), mm^2: the polygon of
@@ -430,6 +495,13 @@ class _Reduced:
     def pairings_hold(self, v: np.ndarray, pairings) -> bool:
         return self.full.pairings_hold(self.expand(v), pairings)
 
+    @property
+    def frictional(self) -> bool:
+        return self.full.frictional
+
+    def commit(self, states, v: np.ndarray) -> None:
+        self.full.commit(states, self.expand(v))
+
     def energy(self, v: np.ndarray, states, external: np.ndarray) -> float:
         contact = sum(0.5 * float(s.stiffness @ s.penetration ** 2) for s in states)
         return 0.5 * float(v @ (self._stiffness @ v)) + contact - float(external @ v)
@@ -550,7 +622,7 @@ class RingCurve:
     reaction_n : (n, k)
         The rigid-body constraints' reactions (should vanish).
     resultant_n : (n, 2)
-        The pressure's resultant on the model (the whole ring: 0).
+        The load's resultant on the model (the whole ring: 0).
     symmetry_error : (n,)
         :meth:`RingFem.symmetry_error`.
     newton_iterations : (n,) (factorisations with the damped iteration)
@@ -627,11 +699,15 @@ def _pressures(values) -> np.ndarray:
 
 
 def ring_pressure_ramp(fem: RingFem, pressures_mpa, options: NewtonOptions | None = None,
-                       progress: bool = False, keep_fields: bool = True) -> RingCurve:
+                       progress: bool = False, keep_fields: bool = True,
+                       load: str = "pressure") -> RingCurve:
     """The ring under a pressure on its outer face, from rest through ``pressures_mpa``.
 
-    ``options``: default :data:`RING_OPTIONS` (the damped iteration) with disks, plain
-    Newton for the empty ring (a linear problem).
+    ``load``: ``"pressure"`` (a dead pressure on the outer face) or ``"cord"`` (a cord
+    round the hull of the outer face, :meth:`RingFem.nodal_cord_forces`, of the tension
+    whose equivalent pressure is each of ``pressures_mpa``: T = P R h,
+    :meth:`RingFem.cord_tension_n`). ``options``: default :data:`RING_OPTIONS` (the
+    damped iteration) with disks, plain Newton for the empty ring (a linear problem).
 
     Raises
     ------
@@ -644,7 +720,13 @@ def ring_pressure_ramp(fem: RingFem, pressures_mpa, options: NewtonOptions | Non
     if options is None:
         options = RING_OPTIONS if fem.setup.n_disks else NewtonOptions()
     model = fem.model
-    unit = fem.pressure_forces(1.0)
+    if load == "pressure":
+        unit, nodal = fem.pressure_forces(1.0), fem.nodal_pressure_forces(1.0)
+    elif load == "cord":
+        tension = fem.cord_tension_n(1.0)
+        unit, nodal = fem.cord_forces(tension), fem.nodal_cord_forces(tension)
+    else:
+        raise ParameterError(f"load must be 'pressure' or 'cord', got {load!r}")
     steps = np.arange(1, len(pressures) + 1, dtype=float)
     path = np.concatenate([[0.0], pressures])
 
@@ -657,7 +739,7 @@ def ring_pressure_ramp(fem: RingFem, pressures_mpa, options: NewtonOptions | Non
     rest = np.zeros(model.n_dofs)
     forces = [fem.contact_forces(model.contact_states(rest))] + \
         [fem.contact_forces(s.contacts) for s in results]
-    resultant = fem.nodal_pressure_forces(1.0).sum(axis=0)[None] * path[:, None]
+    resultant = nodal.sum(axis=0)[None] * path[:, None]
     return RingCurve(
         pressure_mpa=path,
         cavity_area_mm2=np.array([fem.cavity_area()] + [fem.cavity_area(s.u) for s in results]),
@@ -746,9 +828,11 @@ def _dem_forces(model, x) -> dict[str, float]:
 
 
 def dem_ring_ramp(diameter_mm: float, pressures_mpa, ring: Ring | None = None, stiffness=None,
-                  progress: bool = False, hinge_at_neck: bool = False) -> DemRingCurve:
+                  progress: bool = False, hinge_at_neck: bool = False,
+                  load: str = "pressure") -> DemRingCurve:
     """The ring DEM with one disk of ``diameter_mm`` per cell (0: empty) along the
-    pressures (a hydrostatic pressure on the outer wall, :class:`multiscale.ring.loads.Load`),
+    pressures (a hydrostatic pressure on the outer wall, :class:`multiscale.ring.loads.Load`;
+    ``load="cord"``: the cord of tension T = P R h, as :meth:`RingFem.cord_tension_n`),
     from rest.
 
     The model is :meth:`multiscale.ring.model.RingModel.build` of the designed ring
@@ -776,8 +860,14 @@ def dem_ring_ramp(diameter_mm: float, pressures_mpa, ring: Ring | None = None, s
         x0[model.n_nodes: model.n_nodes + model.n_disks] = [
             _rotation(a) @ centre for a in angles]
     path = np.concatenate([[0.0], pressures])
-    result = quasi_static(model, [Load(pressure_mpa=float(p)) for p in path], x0=x0,
-                          progress=progress, label=f"DEM {fill}")
+    if load == "pressure":
+        loads = [Load(pressure_mpa=float(p)) for p in path]
+    elif load == "cord":
+        loads = [Load(cord_tension_n=float(p) * float(ring.outer_radius) * float(ring.height))
+                 for p in path]
+    else:
+        raise ParameterError(f"load must be 'pressure' or 'cord', got {load!r}")
+    result = quasi_static(model, loads, x0=x0, progress=progress, label=f"DEM {fill}")
     forces = [_dem_forces(model, x) for x in result.states]
     return DemRingCurve(
         pressure_mpa=path, cavity_area_mm2=result.column("cavity_area_mm2"),

@@ -1,4 +1,5 @@
-"""The DEM held against the FEM: one cell with its disks under a pressure (issue 14).
+"""The DEM held against the FEM: one cell with its disks under a pressure, and the ring
+with one disk per cell under a cord or a pressure (issue 14).
 
 :func:`validate_cell` runs the same cell, disks and pressures in the cell FEM
 (:mod:`multiscale.fem.cell`: deformable PLA walls with their printed necks and deformable
@@ -15,6 +16,11 @@ disks, penalty contact) and in the ring DEM restricted to that cell
   targets: the area change within :data:`AREA_TOLERANCE` and every load-bearing
   contact force (at least :data:`LOAD_BEARING` of the largest) within
   :data:`FORCE_TOLERANCE`.
+
+:func:`validate_ring` runs the ring with one disk per cell (or none) in the FEM's sector
+and in the ring DEM (hinges at the nodes and at the necks) and writes ``comparison.csv``,
+``curves.png``, ``fem.csv``, ``fem.pvd`` and ``summary.md`` (B within
+:data:`B_TOLERANCE` where no wall has buckled).
 """
 
 from __future__ import annotations
@@ -27,8 +33,9 @@ import numpy as np
 
 from multiscale.errors import ParameterError
 
-__all__ = ["AREA_TOLERANCE", "FORCE_TOLERANCE", "LOAD_BEARING", "CellComparison",
-           "check_pressures", "validate_cell"]
+__all__ = ["AREA_TOLERANCE", "B_TOLERANCE", "FORCE_TOLERANCE", "LOAD_BEARING", "CellComparison",
+           "RingValidation", "check_pressures", "ring_summary_text", "validate_cell",
+           "validate_ring"]
 
 #: The issue's targets: the cell's area change and each load-bearing contact's force.
 AREA_TOLERANCE, FORCE_TOLERANCE = 0.10, 0.20
@@ -212,4 +219,136 @@ def summary_text(result: CellComparison) -> str:
               f"- area change: {100 * v['area_error']:.0f} % off, {met[v['area_met']]};",
               f"- contact forces: worst {100 * v['worst_force_error']:.0f} % off over "
               f"{len(v['force_errors'])} load-bearing contacts, {met[v['forces_met']]}."]
+    return "\n".join(lines) + "\n"
+
+
+# ------------------------------------------------------------------------- the ring
+#: The issue's target for the ring with one disk per cell: B within this, DEM against FEM.
+B_TOLERANCE = 0.10
+
+
+@dataclass(frozen=True, eq=False)
+class RingValidation:
+    """The ring with one disk per cell (or none) in the FEM and in the DEM with its hinges
+    at the nodes and at their printed necks (see :func:`validate_ring`)."""
+
+    diameter_mm: float
+    load: str
+    fem: object  # multiscale.fem.ring.RingCurve
+    nodes: object  # RingComparison, the DEM's hinges at the nodes
+    necks: object  # RingComparison, at their printed necks
+    fem_seconds: float
+    dem_seconds: float
+
+    def within_range(self, comparison) -> tuple[float, float]:
+        """The pressures ``(first, last)`` (MPa) of the longest run of loaded, unbuckled
+        steps from the first loaded one over which ``comparison``'s B is within
+        :data:`B_TOLERANCE` (nan, nan if the first step is not)."""
+        ok = (comparison.unbuckled & (np.abs(comparison.ratio - 1.0) <= B_TOLERANCE))[1:]
+        p = comparison.pressure_mpa[1:]
+        if not len(ok) or not ok[0]:
+            return math.nan, math.nan
+        last = len(ok) if ok.all() else int(np.argmin(ok))
+        return float(p[0]), float(p[last - 1])
+
+    def rows(self) -> list[dict]:
+        out = []
+        for a, b in zip(self.nodes.rows(), self.necks.rows(), strict=True):
+            row = {k: v for k, v in a.items() if k.startswith(("pressure", "fem"))}
+            row.update({f"dem nodes {k[4:]}" if k.startswith("dem_") else f"nodes {k}": v
+                        for k, v in a.items() if not k.startswith(("pressure", "fem"))})
+            row.update({f"dem necks {k[4:]}" if k.startswith("dem_") else f"necks {k}": v
+                        for k, v in b.items() if not k.startswith(("pressure", "fem"))})
+            out.append(row)
+        return out
+
+
+def validate_ring(diameter_mm: float, pressures_mpa, load: str = "cord", out_dir=None,
+                  progress: bool = False) -> RingValidation:
+    """The designed ring with one disk of ``diameter_mm`` per cell (0: empty) under a cord
+    (``load="cord"``, tension T = P R h) or a pressure on its outer face, from rest
+    through ``pressures_mpa``: the FEM's sector (:func:`multiscale.fem.ring.build_ring`,
+    its default mesh) against the ring DEM with its hinges at the nodes and at their
+    printed necks (:func:`multiscale.fem.ring.dem_ring_ramp`,
+    :func:`multiscale.fem.ring.compare_ring`). With ``out_dir``: ``comparison.csv``,
+    ``curves.png`` (area strain and B against P), ``fem.csv`` and ``fem.pvd`` (the
+    FEM's curve and fields) and ``summary.md`` (the verdict: B within
+    :data:`B_TOLERANCE` where no wall has buckled)."""
+    import time
+
+    from multiscale.fem.ring import (
+        RingSetup,
+        build_ring,
+        compare_ring,
+        dem_ring_ramp,
+        ring_pressure_ramp,
+    )
+
+    pressures = check_pressures(pressures_mpa)
+    if load not in ("cord", "pressure"):
+        raise ParameterError(f"load must be 'cord' or 'pressure', got {load!r}")
+    start = time.perf_counter()
+    fem = build_ring(RingSetup(diameter_mm=diameter_mm),
+                     mesh_dir=None if out_dir is None else Path(out_dir) / "mesh")
+    curve = ring_pressure_ramp(fem, pressures, progress=progress, load=load,
+                               keep_fields=out_dir is not None)
+    fem_s = time.perf_counter() - start
+    start = time.perf_counter()
+    comparisons = [compare_ring(curve, dem_ring_ramp(diameter_mm, pressures, load=load,
+                                                     hinge_at_neck=neck),
+                                tolerance=B_TOLERANCE) for neck in (False, True)]
+    result = RingValidation(float(diameter_mm), load, curve, *comparisons, fem_s,
+                            time.perf_counter() - start)
+    if out_dir is not None:
+        _write_ring(result, Path(out_dir))
+    return result
+
+
+def _write_ring(result: RingValidation, out: Path) -> None:
+    from multiscale.fem._output import _figure
+    from multiscale.fem.ring import write_ring
+    from multiscale.io._atomic import write_atomic
+    from multiscale.io.csv import write_csv_rows
+
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv_rows(out / "comparison.csv", result.rows())
+    write_ring(result.fem, out, stem="fem")
+    p = result.nodes.pressure_mpa
+    plt, fig, (left, right) = _figure()
+    left.plot(p, result.nodes.fem_strain, "o-", label="FEM")
+    right.plot(p, result.nodes.fem_b_mpa, "o-", label="FEM")
+    for name, c, style in (("DEM, hinges at the nodes", result.nodes, "s--"),
+                           ("DEM, hinges at the necks", result.necks, "^:")):
+        left.plot(p, c.dem_strain, style, label=name)
+        right.plot(p, c.dem_b_mpa, style, label=name)
+    left.set(xlabel="P (MPa)", ylabel="cavity's area strain")
+    right.set(xlabel="P (MPa)", ylabel="B (MPa)")
+    left.legend()
+    fig.savefig(out / "curves.png", dpi=120)
+    plt.close(fig)
+    text = ring_summary_text(result)
+    write_atomic(out / "summary.md", lambda fh: fh.write(text))
+
+
+def ring_summary_text(result: RingValidation) -> str:
+    """``summary.md`` of :func:`validate_ring`: B along the ramp and the verdict."""
+    fill = f"one {result.diameter_mm:g} mm disk per cell" if result.diameter_mm else "empty"
+    lines = [f"# The ring ({fill}, {result.load}): the DEM against the FEM", "",
+             f"FEM (the sector, linear elasticity): {result.fem.n_unknowns} unknowns, "
+             f"{result.fem_seconds:.1f} s; the two DEM ramps {result.dem_seconds:.1f} s.", "",
+             "| P (MPa) | B FEM (MPa) | B DEM, nodes | DEM/FEM | B DEM, necks | DEM/FEM |",
+             "|---|---|---|---|---|---|"]
+    a, b = result.nodes, result.necks
+    for i, p in enumerate(a.pressure_mpa):
+        if p > 0.0:
+            lines.append(f"| {p:.4g} | {a.fem_b_mpa[i]:.4g} | {a.dem_b_mpa[i]:.4g} | "
+                         f"{a.ratio[i]:.3g} | {b.dem_b_mpa[i]:.4g} | {b.ratio[i]:.3g} |")
+    lines += ["", f"Verdict (target: B within {B_TOLERANCE:.0%} where no wall has buckled; nan: "
+              "after a buckle, the ring's 16-fold symmetry broken):", ""]
+    for name, c in (("hinges at the nodes", a), ("hinges at the necks", b)):
+        first, last = result.within_range(c)
+        where = (f"within from {first:g} to {last:g} MPa" if np.isfinite(first)
+                 else "not within at the first pressure")
+        lines.append(f"- {name}: worst {100 * c.worst:.0f} % off, {where}"
+                     f"{'; met' if c.within else '; NOT met over the whole ramp'}.")
     return "\n".join(lines) + "\n"

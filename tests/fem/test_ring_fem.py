@@ -117,3 +117,56 @@ def test_fem_and_dem_rings_compare(diameter):
     comparison = compare_ring(fem, dem)
     assert comparison.unbuckled[1]
     assert np.all(np.isfinite(comparison.ratio))
+
+
+# ------------------------------------------------------------------------- the cord
+def _hull_perimeter(points):
+    from scipy.spatial import ConvexHull
+
+    x = points[ConvexHull(points).vertices]
+    return float(np.sum(np.linalg.norm(np.roll(x, -1, axis=0) - x, axis=1)))
+
+
+def test_the_cord_is_minus_the_gradient_of_tension_times_its_length(empty_full):
+    """The cord's forces on the whole ring: no resultant, and their work on any small
+    motion of the outer face is minus T times the change of the hull's perimeter (to
+    second order in the motion), so they press only where the cord touches."""
+    fem = empty_full[0]
+    tension = 10.0
+    forces = fem.nodal_cord_forces(tension)
+    outer = np.unique(fem.face_edges)
+    p = fem.model.points[outer]
+    assert np.abs(forces.sum(axis=0)).max() < 1e-12 * tension
+    touched = np.flatnonzero(np.linalg.norm(forces, axis=1) > 0.0)
+    assert len(touched) == 16 * 7  # the hub faces' outermost nodes, 7 per sector
+    assert set(touched) <= set(outer)
+    rng = np.random.default_rng(0)
+    direction = rng.normal(0.0, 1.0, p.shape)
+    errors, works = [], []
+    for scale in (1e-5, 1e-6):
+        change = _hull_perimeter(p + scale * direction) - _hull_perimeter(p)
+        works.append(float(np.sum(forces[outer] * scale * direction)))
+        errors.append(abs(works[-1] + tension * change))
+    # the rest is the perimeter's second-order change (the hub faces' short hull edges
+    # make it large): it falls as the motion squared
+    assert errors[1] < 1e-2 * abs(works[1])
+    assert errors[0] / errors[1] > 30.0
+
+
+def test_the_sector_under_the_cord_is_the_full_ring(empty_sector, empty_full):
+    """The cyclic sector carries 1/16 of the cord (a hub halved by a cut takes half its
+    force) and gives the whole ring's area strain under it."""
+    sector_fem, full_fem = empty_sector[0], empty_full[0]
+    radial = []
+    for fem in (sector_fem, full_fem):
+        f = fem.nodal_cord_forces(1.0)
+        p = fem.model.points
+        radial.append(-np.sum(f * p / np.linalg.norm(p, axis=1)[:, None]) * fem.sectors)
+    np.testing.assert_allclose(radial[0], radial[1], rtol=1e-12)
+    np.testing.assert_allclose(radial[1], 2.0 * np.pi, rtol=1e-3)  # a 112-gon's turning
+    curves = [ring_pressure_ramp(fem, PRESSURES, keep_fields=False, load="cord")
+              for fem in (sector_fem, full_fem)]
+    np.testing.assert_allclose(curves[0].area_strain[1:], curves[1].area_strain[1:], rtol=1e-6)
+    # the empty ring is linear: its B the same at every pressure
+    b = curves[0].bulk_modulus()
+    np.testing.assert_allclose(b, b[-1], rtol=1e-3)

@@ -110,3 +110,58 @@ def test_the_necks_at_their_printed_place_bring_the_dem_nearer_the_fem(run):
             < off(result.dem_area_change_mm2, result.fem_area_change_mm2)[0])
     assert (with_necks.verdict()["worst_force_error"]
             < result.verdict()["worst_force_error"])
+
+
+# ------------------------------------------------------------------------- the ring
+RING_PRESSURES = [0.005, 0.01, 0.015, 0.02]
+
+
+@pytest.fixture(scope="module")
+def ring_run(tmp_path_factory):
+    from multiscale.fem.validate import validate_ring
+
+    out = tmp_path_factory.mktemp("validate_ring")
+    return validate_ring(45.0, RING_PRESSURES, load="cord", out_dir=out), out
+
+
+def test_the_ring_comparison_writes_its_files_and_they_read_back(ring_run):
+    from multiscale.fem.validate import ring_summary_text
+
+    result, out = ring_run
+    for name in ("comparison.csv", "curves.png", "fem.pvd", "fem.csv", "summary.md"):
+        assert (out / name).stat().st_size > 0, name
+    table = read_csv(out / "comparison.csv")
+    np.testing.assert_allclose(table["pressure_mpa"], [0.0] + RING_PRESSURES)
+    np.testing.assert_allclose(table["dem necks B_mpa"][1:], result.necks.dem_b_mpa[1:])
+    np.testing.assert_allclose(table["fem_B_mpa"][1:], result.fem.bulk_modulus()[1:],
+                               rtol=1e-12)
+    assert (out / "summary.md").read_text() == ring_summary_text(result)
+
+
+def test_under_the_cord_the_necked_dem_has_the_fems_b_within_10_percent(ring_run):
+    """The issue's target for the ring with one 45 mm disk per cell, under the cord (the
+    paper's load) and at low pressure, where neither model has buckled: the DEM with its
+    hinges at the printed necks within 10 % of the FEM's B (measured 1.04-1.05), the DEM
+    with its hinges at the nodes too soft by more (0.68-0.72: the inner wall's span
+    node to node, 40 mm, where the print's bends between necks 35.4 mm apart)."""
+    from multiscale.fem.validate import B_TOLERANCE
+
+    result, _ = ring_run
+    loaded = result.necks.pressure_mpa > 0
+    assert np.all(result.necks.unbuckled) and np.all(result.nodes.unbuckled)
+    assert np.all(np.abs(result.necks.ratio[loaded] - 1.0) <= B_TOLERANCE)
+    assert np.all(result.nodes.ratio[loaded] < 1.0 - B_TOLERANCE)
+    assert result.within_range(result.necks) == (RING_PRESSURES[0], RING_PRESSURES[-1])
+    assert np.isnan(result.within_range(result.nodes)[0])
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--fill", "N7"], "one disk per cell"),
+    (["--fill", "disk:60"], "0 < D"),
+    (["--fill", "disk:"], "0 < D"),
+    (["--pressures", "0"], "> 0"),
+])
+def test_bad_ring_input_is_one_line_and_status_2(tmp_path, capsys, argv, words):
+    assert main(["validate", "--ring", *argv, "--out", str(tmp_path / "v")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and words in err, err
