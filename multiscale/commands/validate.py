@@ -76,7 +76,7 @@ def _run_ring(args) -> int:
                         f"sector and DEM (hinges at the nodes and at the necks), into {out}",
                   2.0 * len(pressures))
     result = validate_ring(diameter, pressures, load=args.load, out_dir=out,
-                           progress=args.progress)
+                           progress=args.progress, large_rotations=args.large_rotations)
     if not args.quiet:
         print(ring_summary_text(result), end="")
     return 0
@@ -130,6 +130,9 @@ def register(subparsers, common) -> None:
     p.add_argument("--load", choices=["cord", "pressure"], default="cord",
                    help="with --ring: a cord round the ring (tension P R h; default) or a "
                         "pressure on its outer face")
+    p.add_argument("--large-rotations", action="store_true",
+                   help="with --ring: the FEM geometrically nonlinear (neo-Hookean), as the "
+                        "DEM is, so that both see the ring's stability under the cord")
     p.add_argument("--fine", action="store_true",
                    help="the FEM's default mesh (41 thousand unknowns for N7; slow) instead "
                         "of the coarse one (27 thousand)")

@@ -76,7 +76,7 @@ from multiscale.geometry import Ring
 
 __all__ = ["RING_OPTIONS", "WALL_NAMES", "DemRingCurve", "RingComparison", "RingCurve", "RingFem",
            "RingSetup", "build_ring", "compare_ring", "dem_ring_ramp", "hand_estimate",
-           "ring_pressure_ramp", "write_ring"]
+           "hub_buckling_pressure", "ring_pressure_ramp", "write_ring"]
 
 log = logging.getLogger(__name__)
 
@@ -121,6 +121,11 @@ class RingSetup:
         the outer wall closes under load: refine it).
     reach_mm : float
         Contact search range.
+    large_rotations : bool
+        Walls and disks geometrically nonlinear (the compressible neo-Hookean law of
+        :func:`multiscale.fem.elasticity.neo_hookean`, whose small-strain limit is the
+        linear law): the ring's stability under the cord (its hubs turning) is then in
+        the FEM, solved by plain Newton. Default: linear elasticity.
     anchor_n_per_mm : float
         A spring (N/mm) on each disk's radial displacement (the mean of its core nodes'
         along the cell's axis): it holds a disk that no wall holds yet (44 and 44.5 mm
@@ -144,6 +149,7 @@ class RingSetup:
     refine_gap_mm: float = 1.5
     reach_mm: float = 3.0
     anchor_n_per_mm: float = 1e-2
+    large_rotations: bool = False
 
     def __post_init__(self):
         object.__setattr__(self, "diameter_mm",
@@ -456,21 +462,24 @@ def _fundamental_transform(points, axis) -> sp.csr_matrix:
 
 class _Reduced:
     """A :class:`Model` in the unknowns v of u = T v: what :func:`solve` and the outputs
-    call (internal forces, contact states, energy), T-transformed.
+    call (internal forces, contact states, energy), T-transformed. The reduction is
+    exact at finite rotations too (the mirror and the cyclic condition are linear in u
+    for a symmetric deformation), so a geometrically nonlinear model reduces alike.
 
     Requires the model's dofs to be ordered node by node (x, y), as skfem's vector P1
     basis numbers them.
     """
-
-    nonlinear = False
 
     def __init__(self, model: Model, transform: sp.csr_matrix):
         if not np.array_equal(model.nodal_dofs.T.ravel(), np.arange(model.n_dofs)):
             raise RuntimeError("the reduction needs the dofs node by node")  # skfem changed
         self.full, self.transform = model, transform
         self.n_dofs = transform.shape[1]
-        stiffness = model.internal(np.zeros(model.n_dofs))[1]
-        self._stiffness = (transform.T @ stiffness @ transform).tocsr()
+        self.nonlinear = model.nonlinear
+        self._stiffness = None
+        if not self.nonlinear:
+            stiffness = model.internal(np.zeros(model.n_dofs))[1]
+            self._stiffness = (transform.T @ stiffness @ transform).tocsr()
         self.mesh, self.contacts = model.mesh, model.contacts
 
     @property
@@ -484,7 +493,10 @@ class _Reduced:
         return self.full.displacement(self.expand(v))
 
     def internal(self, v: np.ndarray):
-        return self._stiffness @ v, self._stiffness
+        if self._stiffness is not None:
+            return self._stiffness @ v, self._stiffness
+        force, stiffness = self.full.internal(self.expand(v))
+        return self.transform.T @ force, (self.transform.T @ stiffness @ self.transform).tocsr()
 
     def contact_states(self, v: np.ndarray, pairings=None) -> list:
         from dataclasses import replace
@@ -503,6 +515,9 @@ class _Reduced:
         self.full.commit(states, self.expand(v))
 
     def energy(self, v: np.ndarray, states, external: np.ndarray) -> float:
+        if self._stiffness is None:
+            raise ParameterError("the energy is written for linear parts only: solve the "
+                                 "large-rotation ring with plain Newton (NewtonOptions())")
         contact = sum(0.5 * float(s.stiffness @ s.penetration ** 2) for s in states)
         return 0.5 * float(v @ (self._stiffness @ v)) + contact - float(external @ v)
 
@@ -523,8 +538,9 @@ def build_ring(setup: RingSetup, mesh_dir=None) -> RingFem:
                       size_mm=setup.size_mm, wall_size_mm=setup.wall_size_mm,
                       hinge_size_mm=setup.hinge_size_mm, mesh_dir=mesh_dir)
     n_disks = setup.n_disks
-    parts = [Part("walls", setup.wall)] + [Part(f"disk_{k}", setup.particle)
-                                           for k in range(n_disks)]
+    law = "neo-hookean" if setup.large_rotations else "linear"
+    parts = [Part("walls", setup.wall, law)] + [Part(f"disk_{k}", setup.particle, law)
+                                                for k in range(n_disks)]
     model = Model(fem_mesh, parts, h)
     points = model.points
     e_p, e_w = setup.particle.youngs_modulus_mpa, setup.wall.youngs_modulus_mpa
@@ -707,7 +723,9 @@ def ring_pressure_ramp(fem: RingFem, pressures_mpa, options: NewtonOptions | Non
     round the hull of the outer face, :meth:`RingFem.nodal_cord_forces`, of the tension
     whose equivalent pressure is each of ``pressures_mpa``: T = P R h,
     :meth:`RingFem.cord_tension_n`). ``options``: default :data:`RING_OPTIONS` (the
-    damped iteration) with disks, plain Newton for the empty ring (a linear problem).
+    damped iteration) with disks, plain Newton for the empty ring (a linear problem) and
+    for large rotations (``RingSetup.large_rotations``: the damped iteration needs an
+    energy that the reduction writes for linear parts only).
 
     Raises
     ------
@@ -718,7 +736,8 @@ def ring_pressure_ramp(fem: RingFem, pressures_mpa, options: NewtonOptions | Non
     """
     pressures = _pressures(pressures_mpa)
     if options is None:
-        options = RING_OPTIONS if fem.setup.n_disks else NewtonOptions()
+        linear = not fem.setup.large_rotations
+        options = RING_OPTIONS if fem.setup.n_disks and linear else NewtonOptions()
     model = fem.model
     if load == "pressure":
         unit, nodal = fem.pressure_forces(1.0), fem.nodal_pressure_forces(1.0)
@@ -1027,6 +1046,28 @@ def hand_estimate(ring: Ring | None = None, youngs_modulus_mpa: float = 3500.0,
         swept = n * alpha * disk * length ** 4 / ei
         out[name] = 1.0 / (1.0 / out["empty"] + swept / cavity)
     return out
+
+
+def hub_buckling_pressure(ring: Ring | None = None, k_theta_nmm_per_rad: float | None = None,
+                          youngs_modulus_mpa: float = 3500.0) -> float:
+    r"""The cord's equivalent pressure at which the ring's hubs give way, by hand, MPa.
+
+    Under the cord the outer wall carries the hoop force :math:`N = T = P R h`. At a hub
+    the wall turns through its neck, a distance d from the node on each side: a link of
+    length 2d between two rotational springs :math:`k_\theta` under the compression N
+    is stable while :math:`k_\theta \ge N d`, so the hubs turn (the outer wall's middle
+    hubs move in, the corners out) at
+
+    .. math:: P_c = \frac{k_\theta}{d R h}.
+
+    ``k_theta_nmm_per_rad``: default the neck as a beam
+    (:meth:`multiscale.geometry.Hinge.beam_stiffness`); R the ring's outer radius.
+    """
+    ring = Ring() if ring is None else ring
+    t, h = float(ring.wall_thickness), float(ring.height)
+    k = (ring.hinge.beam_stiffness(t, float(youngs_modulus_mpa), h)
+         if k_theta_nmm_per_rad is None else float(k_theta_nmm_per_rad))
+    return k / (ring.hinge.neck_centre(t) * float(ring.outer_radius) * h)
 
 
 def _trapezoid(y, x) -> float:

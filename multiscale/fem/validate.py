@@ -239,6 +239,7 @@ class RingValidation:
     necks: object  # RingComparison, at their printed necks
     fem_seconds: float
     dem_seconds: float
+    large_rotations: bool = False
 
     def within_range(self, comparison) -> tuple[float, float]:
         """The pressures ``(first, last)`` (MPa) of the longest run of loaded, unbuckled
@@ -264,7 +265,7 @@ class RingValidation:
 
 
 def validate_ring(diameter_mm: float, pressures_mpa, load: str = "cord", out_dir=None,
-                  progress: bool = False) -> RingValidation:
+                  progress: bool = False, large_rotations: bool = False) -> RingValidation:
     """The designed ring with one disk of ``diameter_mm`` per cell (0: empty) under a cord
     (``load="cord"``, tension T = P R h) or a pressure on its outer face, from rest
     through ``pressures_mpa``: the FEM's sector (:func:`multiscale.fem.ring.build_ring`,
@@ -273,7 +274,9 @@ def validate_ring(diameter_mm: float, pressures_mpa, load: str = "cord", out_dir
     :func:`multiscale.fem.ring.compare_ring`). With ``out_dir``: ``comparison.csv``,
     ``curves.png`` (area strain and B against P), ``fem.csv`` and ``fem.pvd`` (the
     FEM's curve and fields) and ``summary.md`` (the verdict: B within
-    :data:`B_TOLERANCE` where no wall has buckled)."""
+    :data:`B_TOLERANCE` where no wall has buckled). ``large_rotations``: the FEM
+    geometrically nonlinear (:attr:`multiscale.fem.ring.RingSetup.large_rotations`), as
+    the DEM is, so that both see the ring's stability under the cord."""
     import time
 
     from multiscale.fem.ring import (
@@ -288,7 +291,7 @@ def validate_ring(diameter_mm: float, pressures_mpa, load: str = "cord", out_dir
     if load not in ("cord", "pressure"):
         raise ParameterError(f"load must be 'cord' or 'pressure', got {load!r}")
     start = time.perf_counter()
-    fem = build_ring(RingSetup(diameter_mm=diameter_mm),
+    fem = build_ring(RingSetup(diameter_mm=diameter_mm, large_rotations=large_rotations),
                      mesh_dir=None if out_dir is None else Path(out_dir) / "mesh")
     curve = ring_pressure_ramp(fem, pressures, progress=progress, load=load,
                                keep_fields=out_dir is not None)
@@ -298,7 +301,7 @@ def validate_ring(diameter_mm: float, pressures_mpa, load: str = "cord", out_dir
                                                      hinge_at_neck=neck),
                                 tolerance=B_TOLERANCE) for neck in (False, True)]
     result = RingValidation(float(diameter_mm), load, curve, *comparisons, fem_s,
-                            time.perf_counter() - start)
+                            time.perf_counter() - start, bool(large_rotations))
     if out_dir is not None:
         _write_ring(result, Path(out_dir))
     return result
@@ -333,8 +336,10 @@ def _write_ring(result: RingValidation, out: Path) -> None:
 def ring_summary_text(result: RingValidation) -> str:
     """``summary.md`` of :func:`validate_ring`: B along the ramp and the verdict."""
     fill = f"one {result.diameter_mm:g} mm disk per cell" if result.diameter_mm else "empty"
+    law = ("large rotations (neo-Hookean)" if result.large_rotations
+           else "linear elasticity")
     lines = [f"# The ring ({fill}, {result.load}): the DEM against the FEM", "",
-             f"FEM (the sector, linear elasticity): {result.fem.n_unknowns} unknowns, "
+             f"FEM (the sector, {law}): {result.fem.n_unknowns} unknowns, "
              f"{result.fem_seconds:.1f} s; the two DEM ramps {result.dem_seconds:.1f} s.", "",
              "| P (MPa) | B FEM (MPa) | B DEM, nodes | DEM/FEM | B DEM, necks | DEM/FEM |",
              "|---|---|---|---|---|---|"]

@@ -170,3 +170,43 @@ def test_the_sector_under_the_cord_is_the_full_ring(empty_sector, empty_full):
     # the empty ring is linear: its B the same at every pressure
     b = curves[0].bulk_modulus()
     np.testing.assert_allclose(b, b[-1], rtol=1e-3)
+
+
+# ---------------------------------------------------------------- large rotations
+def test_the_large_rotation_ring_tends_to_the_linear_one():
+    """The neo-Hookean ring's small-load limit is the linear ring: the area strains'
+    ratio departs from 1 by a term linear in P (the first geometric one; doubling P
+    doubles it), 1e-3 at 2e-5 MPa."""
+    pressures = [2e-5, 4e-5]
+    strains = [ring_pressure_ramp(build_ring(RingSetup(large_rotations=lr)), pressures,
+                                  keep_fields=False, load="cord").area_strain[1:]
+               for lr in (True, False)]
+    departure = 1.0 - strains[0] / strains[1]
+    assert np.all(np.abs(departure) < 5e-3)
+    assert departure[1] / departure[0] == pytest.approx(2.0, rel=0.02)
+
+
+def test_the_empty_ring_snaps_at_its_hubs_under_the_cord_as_the_closed_form_says():
+    """With large rotations the empty ring under the cord gives way where the hand
+    estimate of its hubs says (P_c = k_theta / (d R h) = 0.028 MPa). Before, its cavity
+    barely changes (area strain 1e-5, turning negative from 0.014 MPa: the hubs turning
+    open it ever faster, the approach to a limit point); between 0.028 and 0.0315 MPa it
+    shrinks at once by 2e-3, 15 times any step before, and the ring then is 20 times
+    softer than the linear ring (B ~ 10 against 227 MPa). The linear FEM cannot show it
+    (its B is the same at every pressure)."""
+    from multiscale.fem.ring import hub_buckling_pressure
+
+    pressures = [round(0.0035 * k, 4) for k in range(1, 13)]
+    curve = ring_pressure_ramp(build_ring(RingSetup(large_rotations=True)), pressures,
+                               keep_fields=False, load="cord")
+    strain = curve.area_strain[1:]
+    jump = int(np.argmax(np.abs(np.diff(strain)))) + 1
+    before, after = pressures[jump - 1], pressures[jump]
+    assert (before, after) == (0.028, 0.0315)
+    steps = np.abs(np.diff(strain))
+    assert steps[jump - 1] > 10.0 * steps[: jump - 1].max()
+    assert strain[jump] > 1e-3
+    closed = hub_buckling_pressure()
+    assert 0.9 * closed < after and before < 1.2 * closed
+    soft = np.diff(pressures[jump:]) / np.diff(strain[jump:])
+    assert np.all((5.0 < soft) & (soft < 20.0))

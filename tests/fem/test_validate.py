@@ -165,3 +165,20 @@ def test_bad_ring_input_is_one_line_and_status_2(tmp_path, capsys, argv, words):
     assert main(["validate", "--ring", *argv, "--out", str(tmp_path / "v")]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and words in err, err
+
+
+def test_with_large_rotations_the_necked_dem_keeps_the_fems_b_to_0_045_mpa(tmp_path, capsys):
+    """``multiscale validate --ring --large-rotations``: the FEM geometrically nonlinear,
+    as the DEM is. With one 45 mm disk per cell under the cord the necked DEM's B stays
+    within 10 % of it up to 0.045 MPa (beyond, the FEM's hubs give way faster: its B
+    falls to 3.3 MPa at 0.07 MPa, the DEM's to 11.4; docs/fem_ring.md)."""
+    from multiscale.fem.validate import B_TOLERANCE
+
+    out = tmp_path / "v"
+    pressures = ["0.01", "0.02", "0.03", "0.04", "0.045"]
+    assert main(["validate", "--ring", "--large-rotations", "--pressures", *pressures,
+                 "--out", str(out), "-q"]) == 0
+    table = read_csv(out / "comparison.csv")
+    assert "large rotations" in (out / "summary.md").read_text()
+    ratio = np.asarray(table["dem necks over_fem"][1:], dtype=float)
+    assert np.all(np.abs(ratio - 1.0) <= B_TOLERANCE), ratio
