@@ -344,9 +344,10 @@ def ring_summary_text(result: RingValidation) -> str:
              "| P (MPa) | B FEM (MPa) | B DEM, nodes | DEM/FEM | B DEM, necks | DEM/FEM |",
              "|---|---|---|---|---|---|"]
     a, b = result.nodes, result.necks
+    fem_b = result.fem.bulk_modulus()  # over every step (each ratio: its own unbuckled ones)
     for i, p in enumerate(a.pressure_mpa):
         if p > 0.0:
-            lines.append(f"| {p:.4g} | {a.fem_b_mpa[i]:.4g} | {a.dem_b_mpa[i]:.4g} | "
+            lines.append(f"| {p:.4g} | {fem_b[i]:.4g} | {a.dem_b_mpa[i]:.4g} | "
                          f"{a.ratio[i]:.3g} | {b.dem_b_mpa[i]:.4g} | {b.ratio[i]:.3g} |")
     lines += ["", f"Verdict (target: B within {B_TOLERANCE:.0%} where no wall has buckled; nan: "
               "after a buckle, the ring's 16-fold symmetry broken):", ""]
