@@ -87,12 +87,16 @@ def rigid_modes(model, fixed):
         v[dofs[0]] = -(x[:, 1] - centre[1])
         v[dofs[1]] = x[:, 0] - centre[0]
         candidates.append((v, dofs[0, np.argsort(-np.abs(x[:, 1] - x[order[0], 1]))]))
+        found = len(vectors)
         for v, ranked in candidates:
             if held[v != 0.0].any() or np.linalg.norm(stiffness @ v) > (
                     _NULL_TOL * scale * np.linalg.norm(v)):
                 continue
             vectors.append(v)
             anchors.append(ranked[~held[ranked]][0])
+        if held[dofs].any():
+            _held_part_modes(candidates, vectors[found:], anchors, vectors, held, stiffness,
+                             scale)
     for dof in range(model.n_u, model.n_dofs):  # extra unknowns
         if not held[dof] and stiffness[:, dof].count_nonzero() == 0:
             v = np.zeros(model.n_dofs)
@@ -102,6 +106,39 @@ def rigid_modes(model, fixed):
     if not vectors:
         return sp.csr_matrix((model.n_dofs, 0)), np.zeros(0, dtype=int)
     return sp.csr_matrix(np.column_stack(vectors)), np.array(anchors)
+
+
+def _held_part_modes(candidates, accepted, anchors, vectors, held, stiffness, scale):
+    """The rigid motions of a part that some prescribed dofs hold, beyond the candidates
+    that move none of them (``accepted``): the combinations of the translations and the
+    rotation about the centre that leave every held dof in place (a block whose top
+    face's x is held turns freely about a point of that face), appended to ``vectors``
+    and ``anchors`` in place (each anchored at its largest free dof that keeps the
+    anchors' matrix invertible)."""
+    basis = np.column_stack([v for v, _ in candidates])  # (n_dofs, 3)
+    rows = basis[held]
+    _, sigma, vt = np.linalg.svd(rows, full_matrices=True)
+    rank = int(np.sum(sigma > 1e-12 * max(sigma.max(initial=0.0), 1e-300)))
+    null = vt[rank:].T  # (3, d) combinations that leave the held dofs in place
+    if null.shape[1] <= len(accepted):
+        return
+    motions = basis @ null
+    if accepted:  # keep only what the accepted candidates do not span
+        span = np.column_stack(accepted)
+        motions = motions - span @ np.linalg.lstsq(span, motions, rcond=None)[0]
+    u_, sigma, _ = np.linalg.svd(motions, full_matrices=False)
+    for v in u_[:, sigma > 1e-9 * max(sigma.max(initial=0.0), 1e-300)].T:
+        v = np.where(held, 0.0, v)
+        if np.linalg.norm(stiffness @ v) > _NULL_TOL * scale * np.linalg.norm(v):
+            continue
+        for anchor in np.argsort(-np.abs(v)):
+            if held[anchor] or anchor in anchors:
+                continue
+            trial = np.column_stack(vectors + [v])[anchors + [anchor]]
+            if abs(np.linalg.det(trial)) > 1e-9 * np.prod(np.abs(trial).max(axis=0)):
+                vectors.append(v)
+                anchors.append(int(anchor))
+                break
 
 
 def _contact_dofs(model) -> np.ndarray:

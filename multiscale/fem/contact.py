@@ -174,6 +174,10 @@ class ContactState:
     stick : (n,) bool or None
     direction : (n, 2) or None
         The unit tangent tau at each slave node.
+    slip : (n,) or None
+        The slip increments since the last converged state, ``T (u - u_n)``, mm.
+    committed_force : (n,) or None
+        The tangential forces of the last converged state (the history f_n), N.
     """
 
     nodes: np.ndarray
@@ -189,6 +193,8 @@ class ContactState:
     tangential_stiffness: np.ndarray | None = None
     stick: np.ndarray | None = None
     direction: np.ndarray | None = None
+    slip: np.ndarray | None = None
+    committed_force: np.ndarray | None = None
 
     @property
     def penetration(self) -> np.ndarray:
@@ -282,7 +288,8 @@ class _History:
         force, stick = coulomb_return(self._committed_force, slip, state.forces, k_t,
                                       self.friction)
         return replace(state, friction=self.friction, tangential_jacobian=tj,
-                       tangential_force=force, tangential_stiffness=k_t, stick=stick)
+                       tangential_force=force, tangential_stiffness=k_t, stick=stick,
+                       slip=slip, committed_force=self._committed_force.copy())
 
 
 class NodeToPlate(_History):

@@ -42,6 +42,7 @@ from skfem import Basis, ElementTriP1, ElementVector, asm
 
 from multiscale.errors import ConvergenceError, ParameterError
 from multiscale.fem._condensed import Condensation, contact_problem
+from multiscale.fem._condensed_friction import small_problem
 from multiscale.fem.elasticity import (
     linear_elasticity,
     neo_hookean,
@@ -147,6 +148,9 @@ class Timings:
     total: float = 0.0
     #: load steps (or cutbacks) in which a cycling contact pairing was held
     held_pairings: int = 0
+    #: condensed method with friction: Tresca-to-Coulomb fixed-point iterations (small
+    #: problems solved with given slip limits), summed over the outer iterations
+    fixed_point_iterations: int = 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -570,6 +574,12 @@ def _condensed(*args, **kwargs):
         return _condensed_iterations(*args, **kwargs)
 
 
+#: The condensed method with friction: the fixed point's tolerance on the slip limits,
+#: times rtol x scale / sqrt(slave nodes in the problem) (the residual criterion's
+#: share of one node, a tenth of it).
+_FIXED_POINT_TOLERANCE = 0.1
+
+
 def _condensed_iterations(model, u, fixed, free, values, external, options, timings,
                           condensation):
     u = u.copy()
@@ -579,6 +589,7 @@ def _condensed_iterations(model, u, fixed, free, values, external, options, timi
     drive_modes = condensation.modes.T @ drive
     residual_norm = np.inf
     held, seen, previous = None, {}, None
+    frictional = model.frictional
     for iteration in range(1, options.max_iterations + 1):
         force, _, states = _evaluate(model, u, timings, held)
         start = time.perf_counter()
@@ -600,11 +611,29 @@ def _condensed_iterations(model, u, fixed, free, values, external, options, timi
             held, seen, previous = None, {}, None
         start = time.perf_counter()
         work = gap < options.working_gap_mm
+        columns = timings.condensation
+        if frictional:
+            solved = small_problem(states, work, free, base, u, condensation, drive_modes,
+                                   _FIXED_POINT_TOLERANCE * options.rtol * scale
+                                   / np.sqrt(max(int(work.sum()), 1)))
+            start += timings.condensation - columns  # counted apart
+            timings.contact_problem += time.perf_counter() - start
+            if solved is None:
+                return None, None, iteration, residual_norm, None
+            rows, mu, alpha, fixed_point, passes, settled = solved
+            timings.fixed_point_iterations += fixed_point
+            log.debug("iteration %d: residual %.3e N, %d of %d slave nodes in the problem, "
+                      "%d closed, %d fixed-point iterations%s, %d passes", iteration,
+                      residual_norm, int(work.sum()), len(gap),
+                      int((mu[: int(work.sum())] > 0).sum()), fixed_point,
+                      "" if settled else " (not settled)", passes)
+            u[free] = condensation.solve(drive + rows.T @ mu) + condensation.modes @ alpha
+            timings.iterations += 1
+            continue
         rows = jacobian[work][:, free].tocsr()
         q = gap[work] + rows @ (base - u[free])
         used = np.unique(rows.indices)
         rows_used = rows[:, used]
-        columns = timings.condensation
         flexibility = condensation.flexibility(used)
         start += timings.condensation - columns  # counted apart
         delassus = np.asarray((rows_used @ (rows_used @ flexibility).T).T)
@@ -670,11 +699,11 @@ def solve(model: Model, loads, fixed_dofs, prescribed, external,
     previous = float(start_load)
     before = None  # the converged (load, u) before ``previous``
     results = []
-    if model.frictional and (options.damping > 0.0 or options.method == "condensed"):
-        raise ParameterError("frictional contact needs plain Newton iterations, "
-                             "NewtonOptions(method='newton', damping=0): the damped "
-                             "iteration's merit is the energy, which friction does not have, "
-                             "and the condensed method's small problem has normal gaps only")
+    if model.frictional and options.damping > 0.0:
+        raise ParameterError("frictional contact needs plain Newton iterations or the "
+                             "condensed method, NewtonOptions(method='newton', damping=0) "
+                             "or NewtonOptions(method='condensed'): the damped iteration's "
+                             "merit is the energy, which friction does not have")
     iterate = _levenberg_marquardt if options.damping > 0.0 else _newton
     if options.method == "condensed":
         condensation = Condensation(model, fixed, free,

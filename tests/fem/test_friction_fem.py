@@ -221,13 +221,12 @@ def test_friction_on_slave_and_master_sums_to_zero_and_slides_at_mu_n():
     assert tilt < 1e-3
 
 
-@pytest.mark.parametrize("options", [NewtonOptions(damping=1e-8),
-                                     NewtonOptions(method="condensed")])
-def test_friction_refuses_the_damped_and_the_condensed_iterations(options):
+def test_friction_refuses_the_damped_iteration():
+    # (the condensed method takes friction: tests/fem/test_friction_condensed.py)
     model, _, top = _plate_block(MU)
     with pytest.raises(ParameterError, match="plain Newton"):
         solve(model, [1.0], [model.n_u], lambda load: np.zeros(1),
-              lambda load: np.zeros(model.n_dofs), options)
+              lambda load: np.zeros(model.n_dofs), NewtonOptions(damping=1e-8))
 
 
 COARSE = {"contact_size_mm": 0.1, "size_mm": 2.0, "wall_size_mm": 1.0, "hinge_size_mm": 0.2}
