@@ -11,7 +11,12 @@ it replaced): iterations per step, factorisations, right-hand sides, the time sp
 columns, the small contact problems) and the peak memory (the process's maximum resident
 size before and after the ramp; tracemalloc is left out: it made the ramp 50 % slower).
 
+``--friction MU``: Coulomb friction mu on every contact (``CellSetup(friction=mu)``;
+the condensed method's Tresca-to-Coulomb fixed point, :mod:`multiscale.fem._condensed_friction`):
+the fixed-point iterations are reported too.
+
     python benchmarks/bench_fem_cell.py [--coarse] [--method condensed|damped] [--no-ramp]
+                                        [--friction MU]
 """
 
 import argparse
@@ -38,11 +43,13 @@ def main():
     parser.add_argument("--coarse", action="store_true")
     parser.add_argument("--no-ramp", action="store_true")
     parser.add_argument("--method", choices=("condensed", "damped"), default="condensed")
+    parser.add_argument("--friction", type=float, default=0.0, metavar="MU")
     args = parser.parse_args()
     packing = read_packings(shipped_packings()["N7"])[0]
     kwargs = COARSE if args.coarse else {}
     start = time.perf_counter()
-    cell = build_cell(CellSetup(packing.positions_mm, 2 * packing.radii_mm, **kwargs))
+    cell = build_cell(CellSetup(packing.positions_mm, 2 * packing.radii_mm,
+                                friction=args.friction, **kwargs))
     print(f"mesh + model: {time.perf_counter() - start:.2f} s, {cell.model.mesh.nvertices} "
           f"nodes, {len(cell.contacts)} contacts")
     model = cell.model
@@ -92,9 +99,12 @@ def main():
     elapsed = time.perf_counter() - start
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**10
     t = curve.timings
-    print(f"20-step ramp ({args.method}): {elapsed:.1f} s; {curve.n_unknowns} unknowns; "
-          f"iterations per step {curve.newton_iterations.tolist()} "
-          f"(total {int(curve.newton_iterations.sum())})")
+    print(f"20-step ramp ({args.method}, mu = {args.friction:g}): {elapsed:.1f} s; "
+          f"{curve.n_unknowns} unknowns; iterations per step "
+          f"{curve.newton_iterations.tolist()} (total {int(curve.newton_iterations.sum())})")
+    if args.friction > 0.0:
+        print(f"  Tresca-to-Coulomb fixed-point iterations: {t.fixed_point_iterations} "
+              f"({t.fixed_point_iterations / max(t.iterations, 1):.1f} per outer iteration)")
     print(f"  assembly {t.assembly:.2f} s (contact search {t.contact_search:.2f} s); "
           f"factorisation and solves {t.factorisation:.2f} s (flexibility columns "
           f"{t.condensation:.2f} s); small contact problems {t.contact_problem:.2f} s")

@@ -134,12 +134,13 @@ def _energy(w, k, q, b, e, z, alpha, rows, limit):
 def _minimiser(w, k, q, b, e, piece, rows, limit, alpha_ref, y):
     """The minimiser of the quadratic piece ``piece`` (closed further, while a load
     drives rigid modes that nothing holds, by the normal row that their motion closes
-    first, as :func:`multiscale.fem._condensed._piece`): ``(piece, z, alpha)`` or None."""
+    first, as :func:`multiscale.fem._condensed._piece`, or if none closes by sticking the
+    sliding rows that it slips): ``(piece, z, alpha)`` or None."""
     piece = piece.copy()
     n = rows.n_normal
     offset = np.zeros(len(q))
     offset[rows.tangential] = -rows.history / k[rows.tangential]  # stick: s = -(f_n + nu)/k_t
-    for _ in range(n + 1):
+    for _ in range(len(q) + 1):
         unknown = np.zeros(len(q), dtype=bool)
         unknown[rows.normal] = piece[rows.normal] == 1
         unknown[rows.tangential] = piece[rows.tangential] == 0
@@ -151,12 +152,19 @@ def _minimiser(w, k, q, b, e, piece, rows, limit, alpha_ref, y):
         z, alpha, drive = _kkt(w, 1.0 / k, q_eff, b, e_eff, unknown, alpha_ref)
         if drive is None:
             return piece, z + fixed, alpha
-        closing = (b @ drive)[:n]
-        closing = (piece[:n] == 0) & (closing < 0.0)
+        motion = b @ drive
+        closing = (piece[:n] == 0) & (motion[:n] < 0.0)
         if not closing.any():
-            log.debug("  Tresca problem: a load drives rigid modes that no open node's "
-                      "closing holds")
-            return None
+            # no node closes: the sliding nodes that the motion slips stick instead (the
+            # friction alone holds the mode: a block pushed sideways)
+            slipping = np.zeros(len(q), dtype=bool)
+            slipping[rows.tangential] = (np.abs(piece[rows.tangential]) == 1) & (
+                np.abs(motion[rows.tangential]) > 0.0)
+            if not slipping.any():
+                log.debug("  Tresca problem: a load drives rigid modes that nothing holds")
+                return None
+            piece[slipping] = 0
+            continue
         ratio = np.where(closing, np.maximum(y[:n], 0.0) / np.maximum(-(b @ drive)[:n], 1e-300),
                          np.inf)
         piece[int(np.argmin(ratio))] = 1

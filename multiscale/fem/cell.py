@@ -10,22 +10,24 @@ The reference that the ring DEM's cell is checked against (DESIGN.md section 5):
   pressures).
 - **Contacts**: penalty contact (:mod:`multiscale.fem.contact`, node to segment),
   frictionless by default, Coulomb penalty friction with ``CellSetup(friction=mu)``
-  (then the ramps run with plain Newton, :data:`FRICTION_OPTIONS`, which does not yet
-  converge on the N7 cell); every disk with every disk it can reach and with the
-  walls; the disk is the slave (its boundary is refined at the contacts), and only the parts of two
-  bodies within ``reach_mm`` of each other are searched
-  (:meth:`~multiscale.fem.contact.NodeToSegment.near`).
+  (the same condensed iteration, :mod:`multiscale.fem._condensed_friction`); every disk
+  with every disk it can reach and with the walls; the disk is the slave (its boundary
+  is refined at the contacts), and only the parts of two bodies within ``reach_mm`` of
+  each other are searched (:meth:`~multiscale.fem.contact.NodeToSegment.near`).
 - **Disks' rotation**: frictionless disks are free to turn about their centres (a
   zero-energy mode); one linear constraint per disk holds it
   (:func:`_rotation_rows`, spring ``rotation_stiffness`` E h, in forces and tangent).
   It works only against a rotation the contacts do not drive: x100 on it changes the
-  answer by < 1e-4 (tests/fem/test_cell.py).
+  answer by < 1e-4 (tests/fem/test_cell.py). With friction the contacts do drive the
+  disks' rotation, and the constraint resists it (docs/fem.md, "Coulomb penalty
+  friction", for what that changes).
 - **Iteration**: :data:`CELL_OPTIONS`, the condensed contact method of
   :func:`multiscale.fem.solver.solve` (:mod:`multiscale.fem._condensed`): the bodies'
   stiffness factorised once per ramp, each iteration the contact problem of the
   linearised gaps solved exactly on the contact nodes, the disks' free translations as
   unknowns of that small problem; the criterion is on the full residual, so the
-  converged state is that of the penalty problem.
+  converged state is that of the penalty problem. With friction the small problem has
+  the nodes' slips as well, solved by a Tresca-to-Coulomb fixed point.
 - **Loads** (the cell's loads in the ring):
 
   * ``pressure``: a uniform pressure P (MPa) on the outer face of the outer wall
@@ -78,7 +80,6 @@ from multiscale.geometry import Ring
 
 __all__ = [
     "CELL_OPTIONS",
-    "FRICTION_OPTIONS",
     "CellCurve",
     "CellModel",
     "CellSetup",
@@ -732,19 +733,12 @@ def _ramp(cell: CellModel, kind, pressures, shears, options, progress, keep_fiel
 #: damped Newton iteration it replaced, for comparison:
 #: ``NewtonOptions(damping=1e-8, max_iterations=150, max_gap_change_mm=0.5)``.
 CELL_OPTIONS = NewtonOptions(method="condensed", max_iterations=40)
-#: The cell's options with friction (``CellSetup.friction`` > 0): plain Newton, which
-#: alone carries the friction's unsymmetric tangent (the condensed method's small
-#: problem has normal gaps only), the first step by continuation in the penalty
-#: (:func:`_first_step`). It does not yet converge on the N7 cell (docs/fem.md).
-FRICTION_OPTIONS = NewtonOptions(max_iterations=60)
 
 
 def _options(cell, options):
-    """``options``, or the cell's default: :data:`CELL_OPTIONS` without friction,
-    :data:`FRICTION_OPTIONS` with it."""
-    if options is not None:
-        return options
-    return FRICTION_OPTIONS if cell.model.frictional else CELL_OPTIONS
+    """``options``, or the cell's default, :data:`CELL_OPTIONS` (with friction too)."""
+    return CELL_OPTIONS if options is None else options
+
 
 #: The penalty's scale in the stages of the first load step (continuation).
 _STAGES = (1e-4, 1e-3, 1e-2, 1e-1, 1.0)

@@ -236,7 +236,6 @@ def test_the_cell_with_mu_zero_is_the_frictionless_cell_bit_for_bit():
     from multiscale.dem.packing import read_packings, shipped_packings
     from multiscale.fem.cell import (
         CELL_OPTIONS,
-        FRICTION_OPTIONS,
         CellSetup,
         _options,
         build_cell,
@@ -256,6 +255,5 @@ def test_the_cell_with_mu_zero_is_the_frictionless_cell_bit_for_bit():
         np.testing.assert_array_equal(value, curves[1].contact_forces_n[key])
     frictional = CellSetup(packing.positions_mm, 2 * packing.radii_mm, friction=0.3)
     assert frictional.wall_friction == 0.3
-    assert FRICTION_OPTIONS.method == "newton" and FRICTION_OPTIONS.damping == 0.0
     with pytest.raises(ParameterError, match="wall_friction must be >= 0"):
         CellSetup(packing.positions_mm, 2 * packing.radii_mm, wall_friction=-1.0)
