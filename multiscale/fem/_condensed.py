@@ -28,6 +28,17 @@ problem, :math:`r(u) = 0`.
 Slave nodes whose gap exceeds ``working_gap_mm`` are left out of the small problem
 (their force is zero); one that closes all the same enters at the next iteration, and
 the criterion is on the full residual.
+
+With Coulomb friction the small problem has a second row per frictional slave node, its
+linearised slip, and is solved by a Tresca-to-Coulomb fixed point
+(:mod:`multiscale.fem._condensed_friction`, which uses :func:`_kkt`); without friction
+the functions here run as they did before friction (:func:`contact_problem`).
+
+The rigid modes R: each connected part's translations and rotation about its centre
+that move no prescribed dof and that K does not resist, and, for a part that prescribed
+dofs hold in part, the combinations of them that leave those dofs in place (a block
+whose top face's x is held turns about a point of that face): without them K~ would
+be singular.
 """
 
 from __future__ import annotations

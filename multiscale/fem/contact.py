@@ -78,13 +78,16 @@ when the penalty is rescaled (the cell's first-step continuation). With
 ``friction = 0`` none of this runs: the states, residuals and tangents are the
 frictionless ones, bit for bit, and ``commit`` does nothing.
 
+Solvers: plain Newton (``NewtonOptions(method="newton", damping=0)``, the consistent
+tangent above, unsymmetric where nodes slide) or the condensed method
+(``NewtonOptions(method="condensed")``: the slips linearised as the gaps are, Tresca
+iterated to Coulomb in its small problem, :mod:`multiscale.fem._condensed_friction`,
+which reads each state's ``slip`` and ``committed_force``); the damped iteration, whose
+merit is the energy, refuses friction.
+
 Limits: small sliding per step (a node that slides by more than an edge in one step
-is measured on its new edge); the tangent of a sliding node is unsymmetric and the
-condensed solver (:mod:`multiscale.fem._condensed`) and the damped iteration handle
-normal gaps only, so frictional contact runs with plain Newton
-(``NewtonOptions(method="newton", damping=0)``); the answer at the stick-slip limit
-depends on the load step (path dependence is physics, but the step size is
-numerics).
+is measured on its new edge); the answer at the stick-slip limit depends on the load
+step (path dependence is physics, but the step size is numerics).
 """
 
 from __future__ import annotations

@@ -562,8 +562,10 @@ def _levenberg_marquardt(model, u, fixed, free, values, external, options, timin
 def _condensed(*args, **kwargs):
     """Outer iterations at one load of the condensed method (:mod:`multiscale.fem._condensed`):
     each solves the contact problem of the gaps linearised at the iterate exactly, with
-    the one factorisation of ``condensation``. The exact gaps, the pairing rules and
-    the criterion are :func:`_newton`'s. Returns as :func:`_newton`.
+    the one factorisation of ``condensation`` (with friction, the gaps and the slips:
+    :mod:`multiscale.fem._condensed_friction`, Tresca iterated to Coulomb). The exact
+    gaps, the friction's return mapping, the pairing rules and the criterion are
+    :func:`_newton`'s. Returns as :func:`_newton`.
 
     One BLAS thread: the small dense problems (a few hundred unknowns) and SuperLU's
     solves of many right-hand sides ran 2-20 times slower with two threads on the two
@@ -682,7 +684,8 @@ def solve(model: Model, loads, fixed_dofs, prescribed, external,
     list of StepResult, one per load.
 
     With friction, every converged step (and sub-step of a cutback) commits the
-    contacts' slip history (:meth:`Model.commit`): the ramp is the load path.
+    contacts' slip history (:meth:`Model.commit`): the ramp is the load path. Friction
+    runs with plain Newton or the condensed method; the damped iteration refuses it.
 
     Raises
     ------

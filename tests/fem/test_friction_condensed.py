@@ -6,7 +6,7 @@ and the frictionless answer as mu -> 0.
 Tolerances: both solvers stop at the residual criterion ``RTOL`` x (the larger of the
 loads and the reactions), so two answers differ by that residual's response: the
 displacements by ``AGREE`` x their size, the forces by ``AGREE`` x the load (measured:
-2e-9 and 4e-8 on the blocks); Coulomb's inequality holds to round-off (the return
+2.4e-7 and 9e-8 on the blocks); Coulomb's inequality holds to round-off (the return
 mapping sets a sliding force to mu F_N in floating point).
 """
 
