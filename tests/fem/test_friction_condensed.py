@@ -212,3 +212,15 @@ def test_the_cell_with_small_mu_approaches_the_frictionless_cell(mesh_dir, frict
     # at mu = 1e-6 the friction forces are 1e-6 of the normal ones: the answers agree to
     # the solvers' tolerance (the contact forces, the largest entries, to AGREE)
     assert distances[2] <= AGREE * np.abs(reference).max()
+
+
+def test_the_frictional_cell_shears(mesh_dir):
+    """The shear ramp at a held pressure converges with friction (coarse N7, measured:
+    1.674 N at 0.02 mm against 1.515 N frictionless)."""
+    from multiscale.fem.cell import shear_ramp
+
+    curve = shear_ramp(_cell(MU, mesh_dir), [0.005, 0.01, 0.02], pressure_mpa=0.01,
+                       preload_steps=2, keep_fields=False)
+    assert np.all(curve.newton_iterations >= 1)
+    force = curve.shear_force_n[2:]  # the sheared steps
+    assert np.all(np.diff(force) > 0.0) and force[-1] > 0.0
