@@ -78,13 +78,16 @@ when the penalty is rescaled (the cell's first-step continuation). With
 ``friction = 0`` none of this runs: the states, residuals and tangents are the
 frictionless ones, bit for bit, and ``commit`` does nothing.
 
+Solvers: plain Newton (``NewtonOptions(method="newton", damping=0)``, the consistent
+tangent above, unsymmetric where nodes slide) or the condensed method
+(``NewtonOptions(method="condensed")``: the slips linearised as the gaps are, Tresca
+iterated to Coulomb in its small problem, :mod:`multiscale.fem._condensed_friction`,
+which reads each state's ``slip`` and ``committed_force``); the damped iteration, whose
+merit is the energy, refuses friction.
+
 Limits: small sliding per step (a node that slides by more than an edge in one step
-is measured on its new edge); the tangent of a sliding node is unsymmetric and the
-condensed solver (:mod:`multiscale.fem._condensed`) and the damped iteration handle
-normal gaps only, so frictional contact runs with plain Newton
-(``NewtonOptions(method="newton", damping=0)``); the answer at the stick-slip limit
-depends on the load step (path dependence is physics, but the step size is
-numerics).
+is measured on its new edge); the answer at the stick-slip limit depends on the load
+step (path dependence is physics, but the step size is numerics).
 """
 
 from __future__ import annotations
@@ -174,6 +177,10 @@ class ContactState:
     stick : (n,) bool or None
     direction : (n, 2) or None
         The unit tangent tau at each slave node.
+    slip : (n,) or None
+        The slip increments since the last converged state, ``T (u - u_n)``, mm.
+    committed_force : (n,) or None
+        The tangential forces of the last converged state (the history f_n), N.
     """
 
     nodes: np.ndarray
@@ -189,6 +196,8 @@ class ContactState:
     tangential_stiffness: np.ndarray | None = None
     stick: np.ndarray | None = None
     direction: np.ndarray | None = None
+    slip: np.ndarray | None = None
+    committed_force: np.ndarray | None = None
 
     @property
     def penetration(self) -> np.ndarray:
@@ -282,7 +291,8 @@ class _History:
         force, stick = coulomb_return(self._committed_force, slip, state.forces, k_t,
                                       self.friction)
         return replace(state, friction=self.friction, tangential_jacobian=tj,
-                       tangential_force=force, tangential_stiffness=k_t, stick=stick)
+                       tangential_force=force, tangential_stiffness=k_t, stick=stick,
+                       slip=slip, committed_force=self._committed_force.copy())
 
 
 class NodeToPlate(_History):
