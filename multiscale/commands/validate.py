@@ -99,7 +99,7 @@ def _run(args) -> int:
                         f" mesh) and DEM, into {out}", 30.0 * len(pressures))
     result = validate_cell(centres, diameters, pressures, out,
                            mesh={} if args.fine else COARSE_MESH, progress=args.progress,
-                           hinge_at_neck=args.hinge_at_neck)
+                           hinge_at_neck=args.hinge_at_neck, friction=args.friction)
     if not args.quiet:
         print(summary_text(result), end="")
     return 0
@@ -123,6 +123,9 @@ def register(subparsers, common) -> None:
     p.add_argument("--pressures", type=float, nargs="+", default=None,
                    metavar="MPA", help="the pressures of the ramp (default 0.01 0.02; with "
                                        "--ring 20 steps of 0.0035 to 0.07)")
+    p.add_argument("--friction", type=float, default=0.0, metavar="MU",
+                   help="the cell: Coulomb's mu of every contact in both models (the FEM's "
+                        "penalty friction, the DEM's tangential springs; default 0)")
     p.add_argument("--ring", action="store_true",
                    help="the whole ring with one disk per cell (or none) instead of one cell: "
                         "the FEM's sector (exact by the ring's symmetry) against the ring DEM "

@@ -135,7 +135,7 @@ class OneCell:
 
 def one_cell(centres_mm, diameters_mm, ring: Ring | None = None, stiffness=None,
              segment_length_mm: float = DEFAULT_SEGMENT_MM,
-             hinge_at_neck: bool = False) -> OneCell:
+             hinge_at_neck: bool = False, friction=None) -> OneCell:
     """Cell 0 of the designed ring with disks at ``centres_mm`` (the ring's frame), in
     the DEM, held as in the cell FEM (module docstring).
 
@@ -147,6 +147,9 @@ def one_cell(centres_mm, diameters_mm, ring: Ring | None = None, stiffness=None,
     ``stiffness``: a :class:`multiscale.ring.stiffness.Stiffness` or a choice resolved
     for these disks (default: the FEM calibration, as the ring's). The ring is the
     designed one (no imperfection, no clearance: the FEM's disks are given as they are).
+    ``friction``: a :class:`multiscale.ring.friction.Friction` (default none, as the
+    frictionless cell FEM); to compare with ``CellSetup(friction=mu)``, give the contacts'
+    mu and no substrate (the FEM has no print bed).
     """
     from multiscale.ring.calibrated import StiffnessChoice
 
@@ -157,7 +160,7 @@ def one_cell(centres_mm, diameters_mm, ring: Ring | None = None, stiffness=None,
         stiffness = stiffness.resolve(ring, diameters)
     as_built = AsBuilt(segment_length_mm=segment_length_mm, imperfection_mm=0.0,
                        disk_clearance_mm=0.0, hinge_at_neck=hinge_at_neck)
-    base = RingModel.build(ring, "empty", stiffness, as_built=as_built)
+    base = RingModel.build(ring, "empty", stiffness, as_built=as_built, friction=friction)
     walls = base.structure
     cell_bonds = set(ring.cell_bonds[CELL])
     loop = ring.cell_nodes[CELL]
@@ -210,16 +213,17 @@ class CellResponse:
 def pressure_ramp(cell: OneCell, pressures_mpa,
                   force_tolerance_n: float = FORCE_TOLERANCE_N) -> CellResponse:
     """Relax ``cell`` under each pressure in turn, from the state before (the first from
-    the disks' given centres)."""
+    the disks' given centres; with friction, its history carried from step to step)."""
     pressures = np.asarray(pressures_mpa, dtype=float).reshape(-1)
     model = cell.model
     x = model.initial_state()
     a0 = cell.area(x)
+    history = model.friction_history(x)  # None without friction
     rows, states = [], []
     for p in pressures:
         res = model.relax(x, cell.load(float(p)), force_tolerance_n,
-                          where=f"one cell, P = {p:g} MPa")
-        x = res.x
+                          where=f"one cell, P = {p:g} MPa", history=history)
+        x, history = res.x, res.history
         states.append(x)
         rows.append((cell.inward_displacement(x), cell.area(x) - a0,
                      cell.contact_forces(x), res.n_steps))

@@ -182,3 +182,23 @@ def test_with_large_rotations_the_necked_dem_keeps_the_fems_b_to_0_045_mpa(tmp_p
     assert "large rotations" in (out / "summary.md").read_text()
     ratio = np.asarray(table["dem necks over_fem"][1:], dtype=float)
     assert np.all(np.abs(ratio - 1.0) <= B_TOLERANCE), ratio
+
+
+def test_with_friction_both_models_stiffen_and_the_area_change_meets_its_target(run):
+    """``validate --friction 0.3 --hinge-at-neck``: Coulomb friction in both (the FEM's
+    penalty friction with its disks held from turning, the DEM's tangential springs with
+    turning disks). Friction adds resistance: the outer wall comes in less than without
+    it, in both; the cell's area change, DEM against FEM, is within the 10 % target
+    (measured 8 %). The contact forces are not: a frictional network is statically
+    indeterminate and path dependent (the FEM's disk 4 carries nothing, the DEM's 2 N)."""
+    from multiscale.ring.cell import one_cell, pressure_ramp
+
+    frictionless, _ = run
+    packing = read_packings(shipped_packings()["N7"])[0]
+    rubbing = validate_cell(packing.positions_mm, 2.0 * packing.radii_mm, [0.01, 0.02],
+                            hinge_at_neck=True, friction=0.3)
+    necks = pressure_ramp(one_cell(packing.positions_mm, 2.0 * packing.radii_mm,
+                                   hinge_at_neck=True), [0.01, 0.02])
+    assert rubbing.fem_inward_mm[-1] < frictionless.fem_inward_mm[-1]
+    assert rubbing.dem_inward_mm[-1] < necks.inward_displacement_mm[-1]
+    assert rubbing.verdict()["area_met"]
