@@ -84,7 +84,15 @@ def _run_ring(args) -> int:
 
 def _run(args) -> int:
     from multiscale.commands._common import start_message
-    from multiscale.fem.validate import COARSE_MESH, check_pressures, summary_text, validate_cell
+    from multiscale.fem.validate import (
+        COARSE_MESH,
+        check_pressures,
+        summary_text,
+        validate_cell,
+        validate_shear,
+        write_shear,
+    )
+    from multiscale.io._atomic import write_atomic
     from multiscale.io.paths import check_output_dir
 
     if args.ring:
@@ -100,8 +108,15 @@ def _run(args) -> int:
     result = validate_cell(centres, diameters, pressures, out,
                            mesh={} if args.fine else COARSE_MESH, progress=args.progress,
                            hinge_at_neck=args.hinge_at_neck, friction=args.friction)
+    text = summary_text(result)
+    if args.shears:
+        shear = validate_shear(centres, diameters, args.shears, pressure_mpa=args.shear_pressure,
+                               mesh={} if args.fine else COARSE_MESH,
+                               hinge_at_neck=args.hinge_at_neck)
+        text += write_shear(shear, out)
+        write_atomic(out / "summary.md", lambda fh: fh.write(text))
     if not args.quiet:
-        print(summary_text(result), end="")
+        print(text, end="")
     return 0
 
 
@@ -126,6 +141,12 @@ def register(subparsers, common) -> None:
     p.add_argument("--friction", type=float, default=0.0, metavar="MU",
                    help="the cell: Coulomb's mu of every contact in both models (the FEM's "
                         "penalty friction, the DEM's tangential springs; default 0)")
+    p.add_argument("--shears", type=float, nargs="+", default=None, metavar="MM",
+                   help="the cell also in shear: its outer hubs moved along the tangent by "
+                        "these (mm), the inner ones held, in both models (shear.csv, "
+                        "shear.png, the stiffness against the hand estimate in summary.md)")
+    p.add_argument("--shear-pressure", type=float, default=0.01, metavar="MPA",
+                   help="the pressure held during the shear (default 0.01)")
     p.add_argument("--ring", action="store_true",
                    help="the whole ring with one disk per cell (or none) instead of one cell: "
                         "the FEM's sector (exact by the ring's symmetry) against the ring DEM "

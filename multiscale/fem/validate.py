@@ -368,3 +368,111 @@ def ring_summary_text(result: RingValidation) -> str:
         lines.append(f"- {name}: worst {100 * c.worst:.0f} % off, {where}"
                      f"{'; met' if c.within else '; NOT met over the whole ramp'}.")
     return "\n".join(lines) + "\n"
+
+
+# ------------------------------------------------------------------ the cell in shear
+@dataclass(frozen=True, eq=False)
+class ShearComparison:
+    """FEM and DEM of one cell along the same shear path (see :func:`validate_shear`)."""
+
+    pressure_mpa: np.ndarray
+    shear_mm: np.ndarray
+    fem_force_n: np.ndarray
+    dem_force_n: np.ndarray
+    fem_area_change_mm2: np.ndarray
+    dem_area_change_mm2: np.ndarray
+    estimate_n_per_mm: float
+    hinge_at_neck: bool = False
+
+    def stiffness(self, which: str) -> float:
+        """The shear's tangent stiffness over the sheared steps (a least-squares line of
+        force against shear at the held pressure), N/mm."""
+        force = self.fem_force_n if which == "fem" else self.dem_force_n
+        on = self.shear_mm != 0.0
+        return float(np.polyfit(self.shear_mm[on], force[on], 1)[0])
+
+    def rows(self) -> list[dict]:
+        return [{"pressure_mpa": float(p), "shear_mm": float(s), "fem_shear_force_N": float(a),
+                 "dem_shear_force_N": float(b), "fem_area_change_mm2": float(c),
+                 "dem_area_change_mm2": float(d)}
+                for p, s, a, b, c, d in zip(self.pressure_mpa, self.shear_mm, self.fem_force_n,
+                                            self.dem_force_n, self.fem_area_change_mm2,
+                                            self.dem_area_change_mm2, strict=True)]
+
+
+def shear_estimate(ring=None, stiffness=None) -> float:
+    r"""The cell's shear stiffness by hand, N/mm: the outer hubs moved by s along the
+    tangent, the inner hubs held. The two radial walls (length L, at
+    :math:`\pm\pi/n` to the axis) are tilted by :math:`s\cos(\pi/n)/L` and stretched
+    (one) and shortened (the other) by :math:`s\sin(\pi/n)`: axially each is a spring of
+    :math:`1/(L/(E t h) + 2 c_{neck})` (the necks' axial compliance), in bending a
+    fixed-guided beam of :math:`12 EI/L^3`,
+
+    .. math:: k = 2\,[k_{ax}\sin^2(\pi/n) + (12EI/L^3)\cos^2(\pi/n)].
+
+    The disks add nothing (the packing is not sheared by this motion: the empty DEM cell
+    has the same stiffness)."""
+    from multiscale.geometry import Ring
+    from multiscale.ring.calibrated import StiffnessChoice
+
+    ring = Ring() if ring is None else ring
+    st = StiffnessChoice().resolve(ring, np.zeros(0)) if stiffness is None else stiffness
+    t, h = float(ring.wall_thickness), float(ring.height)
+    loop = ring.cell_nodes[0]
+    length = float(np.linalg.norm(ring.nodes[loop[1]] - ring.nodes[loop[0]]))
+    e = st.wall_youngs_modulus_mpa
+    axial = 1.0 / (length / (e * t * h) + 2.0 * (st.neck_compliance_mm_per_n or 0.0))
+    bending = 12.0 * e * h * t ** 3 / 12.0 / length ** 3
+    a = math.pi / ring.n_cells
+    return 2.0 * (axial * math.sin(a) ** 2 + bending * math.cos(a) ** 2)
+
+
+def validate_shear(centres_mm, diameters_mm, shears_mm, pressure_mpa: float = 0.01,
+                   mesh=None, hinge_at_neck: bool = False) -> ShearComparison:
+    """The cell of :func:`validate_cell` in shear: the outer wall's end hubs moved along
+    the tangent by ``shears_mm`` at ``pressure_mpa`` (ramped up first, in 4 steps), the
+    inner wall's held, in the FEM (:func:`multiscale.fem.cell.shear_ramp`) and the DEM
+    (:func:`multiscale.ring.cell.shear_ramp`), with the hand estimate
+    (:func:`shear_estimate`)."""
+    from multiscale.fem.cell import CellSetup, build_cell
+    from multiscale.fem.cell import shear_ramp as fem_shear
+    from multiscale.ring.cell import one_cell
+    from multiscale.ring.cell import shear_ramp as dem_shear
+
+    mesh = COARSE_MESH if mesh is None else mesh
+    fem = fem_shear(build_cell(CellSetup(centres_mm, diameters_mm, **mesh)), shears_mm,
+                    pressure_mpa=pressure_mpa, keep_fields=False)
+    cell = one_cell(centres_mm, diameters_mm, hinge_at_neck=hinge_at_neck)
+    dem = dem_shear(cell, shears_mm, pressure_mpa=pressure_mpa)
+    return ShearComparison(fem.pressure_mpa, fem.shear_mm, fem.shear_force_n,
+                           dem.shear_force_n, fem.cavity_area_mm2 - fem.reference_area_mm2,
+                           dem.area_change_mm2, shear_estimate(stiffness=cell.model.stiffness),
+                           hinge_at_neck)
+
+
+def write_shear(result: ShearComparison, out_dir) -> str:
+    """``shear.csv`` and ``shear.png`` (the force against the shear, FEM and DEM, and the
+    hand estimate's line) in ``out_dir``; returns the summary's lines (markdown)."""
+    from multiscale.fem._output import _figure
+    from multiscale.io.csv import write_csv_rows
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv_rows(out / "shear.csv", result.rows())
+    on = result.shear_mm != 0.0
+    plt, fig, (ax,) = _figure(1)
+    ax.plot(result.shear_mm[on], result.fem_force_n[on], "o-", label="FEM")
+    ax.plot(result.shear_mm[on], result.dem_force_n[on], "s--", label="DEM")
+    s = result.shear_mm[on]
+    ax.plot(s, result.fem_force_n[on][0] + result.estimate_n_per_mm * (s - s[0]), "k:",
+            label="hand estimate's slope")
+    ax.set(xlabel="shear of the outer hubs (mm)", ylabel="shear force (N)")
+    ax.legend()
+    fig.savefig(out / "shear.png", dpi=120)
+    plt.close(fig)
+    k_fem, k_dem = result.stiffness("fem"), result.stiffness("dem")
+    return "\n".join([
+        "", f"## Shear at P = {result.pressure_mpa[-1]:g} MPa", "",
+        "| | FEM | DEM | DEM/FEM | hand estimate |", "|---|---|---|---|---|",
+        f"| shear stiffness (N/mm) | {k_fem:.4g} | {k_dem:.4g} | {k_dem / k_fem:.3g} | "
+        f"{result.estimate_n_per_mm:.4g} (the radial walls' stretch and bending) |", ""])

@@ -27,7 +27,7 @@ them (``"disk j-disk k"``, ``"disk j-wall w"`` with w the edge of the cell's loo
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from functools import cached_property
 
 import numpy as np
@@ -42,7 +42,7 @@ from multiscale.ring.relax import FORCE_TOLERANCE_N
 from multiscale.ring.stiffness import Stiffness
 from multiscale.ring.structure import DEFAULT_SEGMENT_MM, AsBuilt
 
-__all__ = ["CellResponse", "OneCell", "one_cell", "pressure_ramp"]
+__all__ = ["CellResponse", "CellShear", "OneCell", "one_cell", "pressure_ramp", "shear_ramp"]
 
 #: The cell of the ring that is free (the FEM's cell 0).
 CELL = 0
@@ -55,6 +55,10 @@ class _CellRingModel(RingModel):
 
     zero_joints: tuple = ()
     neck_joints: tuple = ()
+    #: Nodes whose bonds and joints among themselves alone are removed (the fixed nodes:
+    #: those elements carry no load of the cell, but would resist a grip that moves some
+    #: of them; :func:`shear_ramp`'s reaction).
+    idle_nodes: tuple = ()
 
     @cached_property
     def _arrays(self) -> dict:
@@ -62,6 +66,13 @@ class _CellRingModel(RingModel):
         k = arrays["k_joint"].copy()
         k[list(self.zero_joints)] = 0.0
         k[list(self.neck_joints)] = self.stiffness.k_theta_nmm_per_rad
+        if self.idle_nodes:
+            idle = np.zeros(self.structure.n_nodes, dtype=bool)
+            idle[list(self.idle_nodes)] = True
+            k[np.all(idle[arrays["joints"]], axis=1)] = 0.0
+            k_bond = arrays["k_bond"].copy()
+            k_bond[np.all(idle[arrays["bonds"]], axis=1)] = 0.0
+            arrays["k_bond"] = np.ascontiguousarray(k_bond)
         arrays["k_joint"] = np.ascontiguousarray(k)
         return arrays
 
@@ -232,3 +243,81 @@ def pressure_ramp(cell: OneCell, pressures_mpa,
     return CellResponse(pressures, np.array([r[0] for r in rows]),
                         np.array([r[1] for r in rows]), forces,
                         np.array([r[3] for r in rows]), np.array(states))
+
+
+@dataclass(frozen=True)
+class CellShear:
+    """The DEM cell's response along a shear path (the FEM's
+    :func:`multiscale.fem.cell.shear_ramp`), one entry per load step."""
+
+    pressure_mpa: np.ndarray
+    shear_mm: np.ndarray
+    shear_force_n: np.ndarray
+    inward_displacement_mm: np.ndarray
+    area_change_mm2: np.ndarray
+    contact_forces_n: dict
+    fire_steps: np.ndarray
+
+
+def shear_ramp(cell: OneCell, shears_mm, pressure_mpa: float = 0.0, preload_steps: int = 4,
+               force_tolerance_n: float = FORCE_TOLERANCE_N) -> CellShear:
+    """The outer wall's end hubs moved by each of ``shears_mm`` along the cell's tangent
+    (perpendicular to its axis, counter-clockwise), the inner wall's end hubs held, as
+    the cell FEM's :func:`multiscale.fem.cell.shear_ramp` (with ``pressure_mpa`` > 0
+    first ramped up in ``preload_steps`` steps, shear 0, and held; those steps are part
+    of the curve).
+
+    A hub moves rigidly: its node and the fixed walls' nodes next to it (which set its
+    turn: the neighbours' stubs with the necks, their first segment's end without)
+    translate together. The shear force is the grips' force along the tangent on the
+    outer hubs, from the cell's own bonds, hinges and contacts (the fixed walls outside
+    the cell, which the FEM does not have, left out).
+    """
+    shears = np.asarray(shears_mm, dtype=float).reshape(-1)
+    if not len(shears) or not np.all(np.isfinite(shears)):
+        raise ParameterError(f"shears_mm must be finite numbers (mm), got {shears.tolist()}")
+    pressure = float(pressure_mpa)
+    if not np.isfinite(pressure) or pressure < 0.0:
+        raise ParameterError(f"pressure_mpa must be a finite number >= 0, got {pressure_mpa!r}")
+    pressures = np.zeros(len(shears))
+    if pressure > 0.0:
+        pre = np.linspace(pressure / preload_steps, pressure, int(preload_steps))
+        pressures = np.concatenate([pre, np.full(len(shears), pressure)])
+        shears = np.concatenate([np.zeros(len(pre)), shears])
+    model, ring = cell.model, cell.ring
+    loop = ring.cell_nodes[CELL]
+    hubs = {int(loop[1]), int(loop[-2])}
+    fixed = set(int(n) for n in cell.fixed_nodes)
+    bonds = np.asarray(model.structure.bonds)
+    moved = set(hubs)
+    for a, b in bonds:
+        if int(a) in hubs and int(b) in fixed:
+            moved.add(int(b))
+        if int(b) in hubs and int(a) in fixed:
+            moved.add(int(a))
+    moved = np.array(sorted(moved), dtype=np.int64)
+    angle = np.pi / ring.n_cells
+    tangent = np.array([-np.sin(angle), np.cos(angle)])
+    # the reaction from the cell's own elements: those among fixed nodes alone left out
+    gauge = replace(model, idle_nodes=tuple(sorted(fixed)))
+    x = model.initial_state()
+    rest = x[moved].copy()
+    a0 = cell.area(x)
+    history = model.friction_history(x)
+    rows = []
+    for p, u in zip(pressures, shears, strict=True):
+        x = x.copy()
+        x[moved] = rest + u * tangent
+        start = history
+        res = model.relax(x, cell.load(float(p)), force_tolerance_n,
+                          where=f"one cell, shear {u:g} mm at P = {p:g} MPa", history=start)
+        x, history = res.x, res.history
+        f = gauge.energy_and_forces(x, KernelLoad(p_h=float(p) * model.height_mm),
+                                    history=start)[2]
+        rows.append((-float(tangent @ f[moved].sum(axis=0)), cell.inward_displacement(x),
+                     cell.area(x) - a0, cell.contact_forces(x), res.n_steps))
+    keys = sorted({k for r in rows for k in r[3]})
+    return CellShear(pressures, shears, np.array([r[0] for r in rows]),
+                     np.array([r[1] for r in rows]), np.array([r[2] for r in rows]),
+                     {k: np.array([r[3].get(k, 0.0) for r in rows]) for k in keys},
+                     np.array([r[4] for r in rows]))

@@ -202,3 +202,28 @@ def test_with_friction_both_models_stiffen_and_the_area_change_meets_its_target(
     assert rubbing.fem_inward_mm[-1] < frictionless.fem_inward_mm[-1]
     assert rubbing.dem_inward_mm[-1] < necks.inward_displacement_mm[-1]
     assert rubbing.verdict()["area_met"]
+
+
+def test_in_shear_the_dem_cell_is_within_10_percent_of_the_fem_and_the_walls_set_it():
+    """The cell sheared (outer hubs moved along the tangent, inner held, at 0.01 MPa): the
+    DEM's stiffness within 10 % of the FEM's (measured 0.92 hinges at the nodes, 0.94 at
+    the necks), the hand estimate of the radial walls' stretch (they lean 11.25 deg off
+    the axis) and bending within 5 % (0.98); the disks add nothing: the empty DEM cell
+    is as stiff to 2 %."""
+    from multiscale.fem.validate import validate_shear
+    from multiscale.ring.cell import one_cell, shear_ramp
+
+    packing = read_packings(shipped_packings()["N7"])[0]
+    shears = [0.02, 0.04, 0.06]
+    stiffness = {}
+    for neck in (False, True):
+        result = validate_shear(packing.positions_mm, 2.0 * packing.radii_mm, shears,
+                                hinge_at_neck=neck)
+        fem, dem = result.stiffness("fem"), result.stiffness("dem")
+        assert abs(dem / fem - 1.0) < 0.10, (neck, dem, fem)
+        assert abs(result.estimate_n_per_mm / fem - 1.0) < 0.05
+        stiffness[neck] = dem
+    empty = shear_ramp(one_cell(np.zeros((0, 2)), np.zeros(0)), shears, pressure_mpa=0.01)
+    on = empty.shear_mm != 0.0
+    slope = np.polyfit(empty.shear_mm[on], empty.shear_force_n[on], 1)[0]
+    assert slope == pytest.approx(stiffness[False], rel=0.02)
