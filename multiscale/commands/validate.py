@@ -107,7 +107,8 @@ def _run(args) -> int:
                         f" mesh) and DEM, into {out}", 30.0 * len(pressures))
     result = validate_cell(centres, diameters, pressures, out,
                            mesh={} if args.fine else COARSE_MESH, progress=args.progress,
-                           hinge_at_neck=args.hinge_at_neck, friction=args.friction)
+                           hinge_at_neck=args.hinge_at_neck, friction=args.friction,
+                           contact_law=args.contact_law)
     text = summary_text(result)
     if args.shears:
         shear = validate_shear(centres, diameters, args.shears, pressure_mpa=args.shear_pressure,
@@ -141,6 +142,9 @@ def register(subparsers, common) -> None:
     p.add_argument("--friction", type=float, default=0.0, metavar="MU",
                    help="the cell: Coulomb's mu of every contact in both models (the FEM's "
                         "penalty friction, the DEM's tangential springs; default 0)")
+    p.add_argument("--contact-law", choices=["power", "linear"], default="power",
+                   help="the DEM's FEM-calibrated contacts: the fitted power law (default) "
+                        "or the fitted linear springs")
     p.add_argument("--shears", type=float, nargs="+", default=None, metavar="MM",
                    help="the cell also in shear: its outer hubs moved along the tangent by "
                         "these (mm), the inner ones held, in both models (shear.csv, "

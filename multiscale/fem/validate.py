@@ -119,7 +119,7 @@ class CellComparison:
 
 def validate_cell(centres_mm, diameters_mm, pressures_mpa, out_dir=None, mesh=None,
                   progress: bool = False, hinge_at_neck: bool = False,
-                  friction: float = 0.0) -> CellComparison:
+                  friction: float = 0.0, contact_law: str = "power") -> CellComparison:
     """The cell with disks at ``centres_mm`` (cell 0 of the default ring) under each of
     ``pressures_mpa`` in the FEM and in the DEM; with ``out_dir``, write the files of the
     module docstring there. ``mesh``: the FEM mesh's sizes (default
@@ -129,15 +129,19 @@ def validate_cell(centres_mm, diameters_mm, pressures_mpa, out_dir=None, mesh=No
     ``friction``: Coulomb's mu of every contact in both (the FEM's penalty friction,
     ``CellSetup(friction=mu)``; the DEM's tangential springs,
     :class:`multiscale.ring.friction.Friction` with mu_pp = mu_pw = mu and no substrate);
-    default 0, frictionless."""
+    default 0, frictionless. ``contact_law``: the DEM's FEM-calibrated contacts as the
+    fitted power law (default) or the fitted linear springs
+    (:class:`multiscale.ring.calibrated.StiffnessChoice`)."""
     import time
 
     from multiscale.fem.cell import CellSetup, build_cell, pressure_ramp
+    from multiscale.ring.calibrated import StiffnessChoice
     from multiscale.ring.cell import one_cell
     from multiscale.ring.cell import pressure_ramp as dem_ramp
     from multiscale.ring.friction import Friction
 
     pressures = check_pressures(pressures_mpa)
+    choice = StiffnessChoice(contact_law=contact_law)  # checks the law
     mesh = COARSE_MESH if mesh is None else mesh
     setup = CellSetup(centres_mm, diameters_mm, friction=friction, **mesh)  # checks mu
     mu = setup.friction
@@ -148,8 +152,8 @@ def validate_cell(centres_mm, diameters_mm, pressures_mpa, out_dir=None, mesh=No
     fem_s = time.perf_counter() - start
     start = time.perf_counter()
     dem_friction = Friction(mu_pp=mu, mu_pw=mu, substrate_mu=0.0) if mu > 0 else None
-    dem = dem_ramp(one_cell(centres_mm, diameters_mm, hinge_at_neck=hinge_at_neck,
-                            friction=dem_friction), pressures)
+    dem = dem_ramp(one_cell(centres_mm, diameters_mm, stiffness=choice,
+                            hinge_at_neck=hinge_at_neck, friction=dem_friction), pressures)
     dem_s = time.perf_counter() - start
     result = CellComparison(pressures, fem.inward_displacement_mm, dem.inward_displacement_mm,
                             fem.cavity_area_mm2 - fem.reference_area_mm2, dem.area_change_mm2,

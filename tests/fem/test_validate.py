@@ -227,3 +227,22 @@ def test_in_shear_the_dem_cell_is_within_10_percent_of_the_fem_and_the_walls_set
     on = empty.shear_mm != 0.0
     slope = np.polyfit(empty.shear_mm[on], empty.shear_force_n[on], 1)[0]
     assert slope == pytest.approx(stiffness[False], rel=0.02)
+
+
+def test_the_cells_response_does_not_hang_on_the_contact_law():
+    """Linear springs or the power law fitted to the same FEM (``--contact-law``): the
+    DEM cell's displacement and area change agree to 1 % at 0.01 and 0.02 MPa (the
+    contacts are some 100 times stiffer than the walls' bending: the walls and hinges
+    set the cell's response)."""
+    from multiscale.ring.calibrated import StiffnessChoice
+    from multiscale.ring.cell import one_cell, pressure_ramp
+
+    packing = read_packings(shipped_packings()["N7"])[0]
+    ramps = [pressure_ramp(one_cell(packing.positions_mm, 2.0 * packing.radii_mm,
+                                    stiffness=StiffnessChoice(contact_law=law),
+                                    hinge_at_neck=True), [0.01, 0.02])
+             for law in ("linear", "power")]
+    np.testing.assert_allclose(ramps[0].inward_displacement_mm,
+                               ramps[1].inward_displacement_mm, rtol=0.01)
+    np.testing.assert_allclose(ramps[0].area_change_mm2, ramps[1].area_change_mm2, rtol=0.01)
+    assert not np.array_equal(ramps[0].area_change_mm2, ramps[1].area_change_mm2)
