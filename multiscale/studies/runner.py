@@ -111,7 +111,8 @@ def build_model(spec: StudySpec, conf: ConfigurationSpec, realisation: int = 0) 
     builds a model (its fill and imperfection seeded by :meth:`StudySpec.seed_of`)."""
     seed = spec.seed_of(conf, realisation)
     try:
-        return RingModel.build(spec.ring, Fill.parse(conf.fill, seed=seed), spec.stiffness,
+        return RingModel.build(spec.ring, Fill.parse(conf.fill, seed=seed),
+                               spec.stiffness_of(conf),
                                as_built=spec.as_built(conf, realisation),
                                friction=spec.friction)
     except MultiscaleError as exc:

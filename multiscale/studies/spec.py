@@ -289,6 +289,10 @@ class ConfigurationSpec:
         Added to 1000 x the study's seed (:meth:`StudySpec.seed_of`).
     bulk, shear : BulkSpec, ShearSpec
     realisations : RealisationsSpec
+    stiffness : StiffnessChoice or None
+        This configuration's stiffness (its own ``stiffness`` table over the study's
+        ``[stiffness]``, e.g. ``stiffness = { particle_youngs_modulus_mpa = 350 }`` for
+        softer disks, each with its own cached FEM calibration); None: the study's.
     """
 
     name: str
@@ -297,6 +301,7 @@ class ConfigurationSpec:
     bulk: BulkSpec = BulkSpec()
     shear: ShearSpec = ShearSpec()
     realisations: RealisationsSpec = RealisationsSpec()
+    stiffness: StiffnessChoice | None = None
 
     def __post_init__(self):
         _set(self, "name", text("name", self.name, "7 particles"))
@@ -450,17 +455,23 @@ class StudySpec:
             OutputSpec, _table(data.get("output", {}), f"{source} [output]"),
             f"{source} [output]")
         values["ring"] = _ring(data.get("ring", {}), source)
-        values["stiffness"] = _stiffness(data.get("stiffness", {}), source)
+        stiffness_table = _table(data.get("stiffness", {}), f"{source} [stiffness]")
+        values["stiffness"] = _stiffness(stiffness_table, source)
         values["friction"] = _friction(data.get("friction", {}), source)
         confs = data["configuration"]
         if not isinstance(confs, list):
             raise ConfigError(f"{source}: configuration must be an array of tables: write "
                               "each as [[configuration]] (double brackets)")
         values["configurations"] = tuple(
-            _configuration(c, i, source, bulk_table, shear_table, realisations_table)
+            _configuration(c, i, source, bulk_table, shear_table, realisations_table,
+                           stiffness_table)
             for i, c in enumerate(confs))
         values.setdefault("title", source)
         return _build(cls, {**values, "source": source}, source)
+
+    def stiffness_of(self, conf: ConfigurationSpec) -> StiffnessChoice:
+        """The configuration's stiffness choice: its own, else the study's."""
+        return self.stiffness if conf.stiffness is None else conf.stiffness
 
     # --------------------------------------------------------------- sizes
     def seed_of(self, conf: ConfigurationSpec, realisation: int = 0) -> int:
@@ -532,7 +543,7 @@ def _build(cls, values: dict, where: str):
 
 
 def _configuration(data, index: int, source: str, bulk: dict, shear: dict,
-                   realisations: dict) -> ConfigurationSpec:
+                   realisations: dict, stiffness: dict) -> ConfigurationSpec:
     where = f"{source} [[configuration]] {index + 1}"
     data = _table(data, where)
     if isinstance(data.get("name"), str):
@@ -549,6 +560,9 @@ def _configuration(data, index: int, source: str, bulk: dict, shear: dict,
     own_realisations = _table(data.get("realisations", {}), f"{where} realisations")
     values["realisations"] = dataclass_from_mapping(
         RealisationsSpec, realisations | own_realisations, f"{where} realisations")
+    if "stiffness" in data:
+        own_stiffness = _table(data["stiffness"], f"{where} stiffness")
+        values["stiffness"] = _stiffness(stiffness | own_stiffness, f"{where} stiffness")
     return _build(ConfigurationSpec, values, where)
 
 

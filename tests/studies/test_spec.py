@@ -130,6 +130,38 @@ def test_a_configuration_overrides_the_study_settings(tmp_path):
     assert study.title == "study"
 
 
+def test_a_configuration_has_its_own_stiffness_over_the_studys():
+    """``stiffness = { ... }`` in a configuration: its own table over the study's
+    ``[stiffness]`` (softer disks, each their own FEM calibration), the others the
+    study's; the models built for them carry it."""
+    from multiscale.studies.runner import build_model
+
+    study = StudySpec.from_mapping({
+        "stiffness": {"contact_law": "linear"},
+        "configuration": [{"name": "pla", "fill": "disk:45"},
+                          {"name": "soft", "fill": "disk:45",
+                           "stiffness": {"particle_youngs_modulus_mpa": 350.0}}]})
+    pla, soft = study.configurations
+    assert pla.stiffness is None and study.stiffness_of(pla) is study.stiffness
+    own = study.stiffness_of(soft)
+    assert own.particle_youngs_modulus_mpa == 350.0 and own.contact_law == "linear"
+    stiff, softer = (build_model(study, c).stiffness for c in (pla, soft))
+    assert softer.youngs_modulus_mpa == 350.0 and stiff.youngs_modulus_mpa == 3500.0
+    # a disk ten times softer: the disk-disk and disk-wall springs softer, by less than
+    # ten (the walls' part of the disk-wall contact and the line contact's logarithm)
+    for k in ("k_pp_n_per_mm", "k_pb_n_per_mm"):
+        assert 1.0 / 10.0 < getattr(softer, k) / getattr(stiff, k) < 1.0 / 2.0
+
+
+def test_a_configurations_bad_stiffness_is_refused_naming_it():
+    with pytest.raises(ConfigError) as info:
+        StudySpec.from_mapping({"configuration": [
+            {"name": "soft", "fill": "disk:45",
+             "stiffness": {"particle_youngs_modulus_mpa": -1.0}}]})
+    message = str(info.value)
+    assert "'soft'" in message and "particle_youngs_modulus_mpa" in message
+
+
 def test_the_defaults_are_those_of_the_spec():
     main_job = default_study()
     conf = main_job.configurations[0]
