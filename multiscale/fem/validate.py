@@ -167,7 +167,6 @@ def validate_cell(centres_mm, diameters_mm, pressures_mpa, out_dir=None, mesh=No
 def _write(result: CellComparison, fem, out: Path) -> None:
     from multiscale.fem._output import _figure
     from multiscale.fem.cell import write_cell
-    from multiscale.io._atomic import write_atomic
     from multiscale.io.csv import write_csv_rows
 
     out.mkdir(parents=True, exist_ok=True)
@@ -197,10 +196,16 @@ def _write(result: CellComparison, fem, out: Path) -> None:
                     color="0.9", label=f"± {FORCE_TOLERANCE:.0%}")
     ax.set(xlabel="contact force, FEM (N)", ylabel="contact force, DEM (N)")
     ax.legend()
-    fig.savefig(out / "forces.png", dpi=120)
+    _finish(plt, fig, out / "forces.png", out / "summary.md", summary_text(result))
+
+
+def _finish(plt, fig, figure, summary, text) -> None:
+    """Save and close ``fig`` as ``figure`` and write ``text`` to ``summary`` (atomic)."""
+    from multiscale.io._atomic import write_atomic
+
+    fig.savefig(figure, dpi=120)
     plt.close(fig)
-    text = summary_text(result)
-    write_atomic(out / "summary.md", lambda fh: fh.write(text))
+    write_atomic(summary, lambda fh: fh.write(text))
 
 
 def summary_text(result: CellComparison) -> str:
@@ -324,7 +329,6 @@ def validate_ring(diameter_mm: float, pressures_mpa, load: str = "cord", out_dir
 def _write_ring(result: RingValidation, out: Path) -> None:
     from multiscale.fem._output import _figure
     from multiscale.fem.ring import write_ring
-    from multiscale.io._atomic import write_atomic
     from multiscale.io.csv import write_csv_rows
 
     out.mkdir(parents=True, exist_ok=True)
@@ -341,10 +345,7 @@ def _write_ring(result: RingValidation, out: Path) -> None:
     left.set(xlabel="P (MPa)", ylabel="cavity's area strain")
     right.set(xlabel="P (MPa)", ylabel="B (MPa)")
     left.legend()
-    fig.savefig(out / "curves.png", dpi=120)
-    plt.close(fig)
-    text = ring_summary_text(result)
-    write_atomic(out / "summary.md", lambda fh: fh.write(text))
+    _finish(plt, fig, out / "curves.png", out / "summary.md", ring_summary_text(result))
 
 
 def ring_summary_text(result: RingValidation) -> str:

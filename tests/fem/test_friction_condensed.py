@@ -13,9 +13,17 @@ mapping sets a sliding force to mu F_N in floating point).
 import numpy as np
 import pytest
 
-from multiscale.fem.solver import NewtonOptions, Timings, solve
+from multiscale.fem.solver import NewtonOptions, Timings
 
-from .test_friction_fem import MU, NORMAL_N, RTOL, _plate_block, _stacked_blocks
+from .test_friction_fem import (
+    MU,
+    NORMAL_N,
+    RTOL,
+    _plate_block,
+    _pressed_then_pushed,
+    _stacked_blocks,
+)
+from .test_friction_fem import _push as push
 
 CONDENSED = NewtonOptions(method="condensed")
 AGREE = 20 * RTOL
@@ -25,22 +33,8 @@ PRESSURES = [0.01, 0.02]
 
 
 def _push(model, top, held_dofs, shifts_mm, options, timings=None, press_steps=2):
-    """test_friction_fem._push with ``options``: press the top with NORMAL_N, then move
-    its x through ``shifts_mm``."""
-    top_x, top_y = model.node_dofs(top, 0), model.node_dofs(top, 1)
-    fixed = np.concatenate([held_dofs, top_x]).astype(int)
-    loads = np.arange(1, press_steps + len(shifts_mm) + 1, dtype=float)
-    path = np.concatenate([np.zeros(press_steps + 1), shifts_mm])
-
-    def prescribed(load):
-        return np.concatenate([np.zeros(len(held_dofs)), np.full(len(top_x), path[int(load)])])
-
-    def external(load):
-        f = np.zeros(model.n_dofs)
-        f[top_y] = -NORMAL_N * min(load / press_steps, 1.0) / len(top)
-        return f
-
-    return solve(model, loads, fixed, prescribed, external, options, timings=timings)
+    """test_friction_fem._push with ``options``."""
+    return push(model, top, held_dofs, shifts_mm, press_steps, options, timings)
 
 
 def _blocks(case):
@@ -88,16 +82,8 @@ def test_a_floating_block_pushed_below_mu_n_sticks():
     """The block on the plate held by nothing but its contact: friction alone holds the
     sideways push (a rigid mode of the small problem that only sticking nodes hold)."""
     model, contact, top = _plate_block(MU)
-    top_x, top_y = model.node_dofs(top, 0), model.node_dofs(top, 1)
     push = 0.5 * MU * NORMAL_N
-
-    def external(load):
-        f = np.zeros(model.n_dofs)
-        f[top_y] = -NORMAL_N * min(load, 1.0) / len(top)
-        f[top_x] = push * max(load - 1.0, 0.0) / len(top)
-        return f
-
-    runs = [solve(model, [1.0, 2.0], [model.n_u], lambda load: np.zeros(1), external, options)
+    runs = [_pressed_then_pushed(model, top, push, options)
             for options in (NewtonOptions(), CONDENSED)]
     newton, condensed = runs[0][-1], runs[1][-1]
     state = condensed.contacts[0]

@@ -80,9 +80,10 @@ def _stacked_blocks(friction=None):
     return model, contact, top, held
 
 
-def _push(model, top, held_dofs, shifts_mm, press_steps=2):
+def _push(model, top, held_dofs, shifts_mm, press_steps=2, options=None, timings=None):
     """Press the top with NORMAL_N (dead load, ``press_steps`` steps, top's x held at 0),
-    then move the top's x through ``shifts_mm``. Returns the StepResults."""
+    then move the top's x through ``shifts_mm``, solved with ``options`` (default plain
+    Newton). Returns the StepResults."""
     top_x, top_y = model.node_dofs(top, 0), model.node_dofs(top, 1)
     fixed = np.concatenate([held_dofs, top_x]).astype(int)
     loads = np.arange(1, press_steps + len(shifts_mm) + 1, dtype=float)
@@ -96,7 +97,9 @@ def _push(model, top, held_dofs, shifts_mm, press_steps=2):
         f[top_y] = -NORMAL_N * min(load / press_steps, 1.0) / len(top)
         return f
 
-    return solve(model, loads, fixed, prescribed, external)
+    if options is None:
+        return solve(model, loads, fixed, prescribed, external)
+    return solve(model, loads, fixed, prescribed, external, options, timings=timings)
 
 
 def _tangential_total(model, state):
@@ -105,10 +108,10 @@ def _tangential_total(model, state):
     return float(forces[model.node_dofs(state.nodes, 0)].sum())
 
 
-def test_below_mu_n_the_block_sticks_and_slips_only_by_the_penalty():
-    model, contact, top = _plate_block(MU)
+def _pressed_then_pushed(model, top, push, options=None):
+    """The plate block pressed with NORMAL_N (load 1), then pushed along x by ``push``
+    (load 2), dead loads on its top, the plate's dof held: the two StepResults."""
     top_x, top_y = model.node_dofs(top, 0), model.node_dofs(top, 1)
-    push = 0.5 * MU * NORMAL_N
 
     def external(load):
         f = np.zeros(model.n_dofs)
@@ -116,8 +119,15 @@ def test_below_mu_n_the_block_sticks_and_slips_only_by_the_penalty():
         f[top_x] = push * max(load - 1.0, 0.0) / len(top)
         return f
 
-    pressed, pushed = solve(model, [1.0, 2.0], [model.n_u], lambda load: np.zeros(1),
-                            external)
+    extra = () if options is None else (options,)
+    return solve(model, [1.0, 2.0], [model.n_u], lambda load: np.zeros(1), external, *extra)
+
+
+def test_below_mu_n_the_block_sticks_and_slips_only_by_the_penalty():
+    model, contact, top = _plate_block(MU)
+    top_x = model.node_dofs(top, 0)
+    push = 0.5 * MU * NORMAL_N
+    pressed, pushed = _pressed_then_pushed(model, top, push)
     state = pushed.contacts[0]
     assert state.stick.all()
     # the friction holds the push (the solver's tolerance)
