@@ -90,8 +90,8 @@ def test_the_rotation_constraint_does_not_change_the_answer(tmp_path, seven_ramp
     np.testing.assert_allclose(other, reference, rtol=1e-4, atol=1e-6 * reference.max())
 
 
-@pytest.mark.slow
 def test_doubling_the_penalty_changes_the_answer_by_less_than_a_percent(tmp_path, seven_ramp):
+    # in CI since the condensed method: the coarse 7-disk ramp takes 2-4 s
     centres, diameters = _packing("N7")
     stiff = build_cell(CellSetup(centres, diameters, penalty=400.0, **COARSE),
                        mesh_dir=tmp_path)
