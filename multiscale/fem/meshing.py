@@ -42,7 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
-from multiscale._validate import positive, positive_length
+from multiscale._validate import disk_arrays, positive, positive_length
 from multiscale.errors import GeometryError, ParameterError
 from multiscale.geometry import Hinge, Outline, default_hinge
 from multiscale.io.json import write_json_atomic
@@ -661,11 +661,8 @@ def cell_with_disks(cell, centres_mm, diameters_mm, contact_points_mm=(), hinge:
     ``disk_<k>_surface``.
     """
     vertices = np.asarray(cell.wall_nodes, dtype=float)
-    centres = np.asarray(centres_mm, dtype=float).reshape(-1, 2)
-    radii = np.asarray(diameters_mm, dtype=float).reshape(-1) / 2.0
-    if len(centres) != len(radii) or np.any(~np.isfinite(radii)) or np.any(radii <= 0):
-        raise GeometryError(f"need one positive diameter per centre, got {len(radii)} "
-                            f"diameters for {len(centres)} centres")
+    centres, diameters = disk_arrays(centres_mm, diameters_mm, GeometryError)
+    radii = diameters / 2.0
     t = float(cell.wall_thickness)
     hinge = _hinge(hinge, positive_length("wall_thickness", t, GeometryError))
     lengths = np.linalg.norm(np.roll(vertices, -1, axis=0) - vertices, axis=1)
@@ -759,11 +756,8 @@ def ring_sector(ring, centres_mm=(), diameters_mm=(), contact_points_mm=(),
     ``disk_<k>_surface`` and ``cut`` (both rays).
     """
     vertices = np.asarray(ring.nodes[list(ring.cell_nodes[0])], dtype=float)
-    centres = np.asarray(centres_mm, dtype=float).reshape(-1, 2)
-    radii = np.asarray(diameters_mm, dtype=float).reshape(-1) / 2.0
-    if len(centres) != len(radii) or np.any(~np.isfinite(radii)) or np.any(radii <= 0):
-        raise GeometryError(f"need one positive diameter per centre, got {len(radii)} "
-                            f"diameters for {len(centres)} centres")
+    centres, diameters = disk_arrays(centres_mm, diameters_mm, GeometryError)
+    radii = diameters / 2.0
     t = float(ring.wall_thickness)
     hinge = _hinge(ring.hinge, t)
     half_angle = math.pi / ring.n_cells

@@ -63,6 +63,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.spatial import ConvexHull
 
 from multiscale._validate import nonnegative_length, positive, positive_length
 from multiscale.errors import GeometryError, ParameterError
@@ -305,8 +306,6 @@ class RingFem:
         # the cut nodes appear twice (a node and its neighbour's image): one hull vertex
         _, first, index = np.unique(np.round(cloud, 9), axis=0, return_index=True,
                                     return_inverse=True)
-        from scipy.spatial import ConvexHull
-
         hull = ConvexHull(cloud[first]).vertices  # counter-clockwise
         x = cloud[first][hull]
         to_prev = np.roll(x, 1, axis=0) - x
@@ -623,8 +622,28 @@ def _face(fem_mesh, outer, wall_edges, wall_inside):
 
 
 # ----------------------------------------------------------------- the ramp
+class _CavityCurve:
+    """What the FEM's and the DEM's ring curves compute alike from their ``pressure_mpa``,
+    ``cavity_area_mm2``, ``reference_area_mm2`` and ``contact_forces_n``."""
+
+    @property
+    def area_strain(self) -> np.ndarray:
+        """(A0 - A) / A0 of the cavity (> 0 when it shrinks)."""
+        return 1.0 - self.cavity_area_mm2 / self.reference_area_mm2
+
+    def bulk_modulus(self) -> np.ndarray:
+        """B = dP/d(strain) at every step, MPa (the DEM's local slope)."""
+        return _local_b(self.pressure_mpa, self.area_strain)
+
+    def disk_wall_total_n(self) -> np.ndarray:
+        """Sum of every disk-wall contact force, per step (n,), N."""
+        if not self.contact_forces_n:
+            return np.zeros(len(self.pressure_mpa))
+        return np.sum(list(self.contact_forces_n.values()), axis=0)
+
+
 @dataclass(frozen=True, eq=False)
-class RingCurve:
+class RingCurve(_CavityCurve):
     """The ring's response along a pressure ramp; one entry per load step, the first at
     rest (P = 0).
 
@@ -659,26 +678,11 @@ class RingCurve:
     timings: Timings
     fields: FieldFrames | None = None
 
-    @property
-    def area_strain(self) -> np.ndarray:
-        """(A0 - A) / A0 of the cavity (> 0 when it shrinks)."""
-        return 1.0 - self.cavity_area_mm2 / self.reference_area_mm2
-
-    def bulk_modulus(self) -> np.ndarray:
-        """B = dP/d(strain) at every step, MPa (the DEM's local slope)."""
-        return _local_b(self.pressure_mpa, self.area_strain)
-
     def secant_modulus(self) -> np.ndarray:
         """P / strain at every step (nan at rest), MPa."""
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.where(self.area_strain != 0.0, self.pressure_mpa / self.area_strain,
                             np.nan)
-
-    def disk_wall_total_n(self) -> np.ndarray:
-        """Sum of every disk-wall contact force, per step (n,), N."""
-        if not self.contact_forces_n:
-            return np.zeros(len(self.pressure_mpa))
-        return np.sum(list(self.contact_forces_n.values()), axis=0)
 
     def rows(self) -> list[dict]:
         b, secant = self.bulk_modulus(), self.secant_modulus()
@@ -782,7 +786,7 @@ def write_ring(curve: RingCurve, out_dir, stem: str = "ring") -> list:
 
 # ------------------------------------------------------------------ the DEM
 @dataclass(frozen=True, eq=False)
-class DemRingCurve:
+class DemRingCurve(_CavityCurve):
     """The ring DEM along the same pressure ramp (first entry at rest).
 
     Attributes
@@ -805,19 +809,6 @@ class DemRingCurve:
     symmetry_error: np.ndarray
     fire_steps: np.ndarray
     description: dict
-
-    @property
-    def area_strain(self) -> np.ndarray:
-        return 1.0 - self.cavity_area_mm2 / self.reference_area_mm2
-
-    def bulk_modulus(self) -> np.ndarray:
-        """B = dP/d(strain) at every step, MPa (local slope)."""
-        return _local_b(self.pressure_mpa, self.area_strain)
-
-    def disk_wall_total_n(self) -> np.ndarray:
-        if not self.contact_forces_n:
-            return np.zeros(len(self.pressure_mpa))
-        return np.sum(list(self.contact_forces_n.values()), axis=0)
 
 
 def _dem_symmetry(ring: Ring, x) -> float:
